@@ -283,15 +283,20 @@ fn sum16(a: &[f64; 16]) -> f64 {
 
 /// Block length (samples) of the cache-blocked multi-tau pass.
 const BLOCK: usize = 2048;
-/// Most taus sharing one sweep. One sweep for all of a usual grid measured best: the long
-/// taus' far streams then also meet in the caches (measured on a 24 h, 100 Hz log, 100 taus:
-/// 10 % faster for m >= 1e5 than groups of 32 within 2^19 samples).
-const GROUP_TAUS: usize = 256;
 
 /// Overlapping second- (`order == 2`, OADEV) or third-difference (`order == 3`, OHDEV) sums for
-/// many averaging factors in cache-blocked passes: up to 256 taus share one sweep over the phase
-/// array in blocks of 2048 samples, so the streams of short taus come from L1, those of taus
-/// whose m are close from L2, and the array is read from memory far less than once per tau. Entry k is the sum over i < np - order * ms[k] (0 when that is empty).
+/// many averaging factors; entry k is the sum over i < np - order * ms[k] (0 when that is empty).
+///
+/// Two schedules, chosen per tau by how far apart its streams lie (`order * m` samples):
+/// - below [`COLUMN_MIN_SPAN`], all such taus share one sweep over the phase array in blocks of
+///   2048 samples: the `x[i]` stream comes from L1 for all of them, the other streams of short
+///   taus from L1 and of mid taus from L2, and second differences go four taus at a time so that
+///   the four also share the loads of `x[i]`;
+/// - from there on, [`column_walk`] per tau, which reads the array from memory once per tau
+///   instead of `order` times.
+///
+/// Measured on a 24 h, 100 Hz log and 100 log-spaced taus (`bench/allan/run.sh`): 0.16 s for
+/// the second-difference sums, where one sweep for all taus with one tau at a time took 0.20 s.
 ///
 /// The passes run inside `pulp::Arch::dispatch`, so the kernels are compiled for the widest
 /// SIMD the CPU has (AVX-512 where present, else AVX2 + FMA, detected at run time; SSE2 otherwise).
@@ -399,6 +404,116 @@ fn third_diff_simd<S: pulp::Simd>(simd: S, a: &[f64], b: &[f64], c: &[f64], e: &
     simd.reduce_sum_f64s(total) + tail
 }
 
+/// `sum (c_k + a - 2 b_k)^2` for four taus at once over one block: the `a` stream (`x[i]`) is
+/// loaded once for all four, so a term costs 2.25 loads instead of 3. All slices have `a`'s length.
+#[inline(always)]
+fn second_diff_simd4<S: pulp::Simd>(
+    simd: S,
+    a: &[f64],
+    b: [&[f64]; 4],
+    c: [&[f64]; 4],
+) -> [f64; 4] {
+    let (ah, at) = S::as_simd_f64s(a);
+    let two = simd.splat_f64s(2.0);
+    let zero = simd.splat_f64s(0.0);
+    let bh: [&[S::f64s]; 4] = core::array::from_fn(|k| &S::as_simd_f64s(b[k]).0[..ah.len()]);
+    let ch: [&[S::f64s]; 4] = core::array::from_fn(|k| &S::as_simd_f64s(c[k]).0[..ah.len()]);
+    let mut acc = [[zero; 2]; 4];
+    let pairs = ah.len() / 2 * 2;
+    let mut i = 0;
+    while i < pairs {
+        for l in 0..2 {
+            let va = ah[i + l];
+            for k in 0..4 {
+                let d =
+                    simd.negate_mul_add_f64s(two, bh[k][i + l], simd.add_f64s(ch[k][i + l], va));
+                acc[k][l] = simd.mul_add_f64s(d, d, acc[k][l]);
+            }
+        }
+        i += 2;
+    }
+    if i < ah.len() {
+        for k in 0..4 {
+            let d = simd.negate_mul_add_f64s(two, bh[k][i], simd.add_f64s(ch[k][i], ah[i]));
+            acc[k][0] = simd.mul_add_f64s(d, d, acc[k][0]);
+        }
+    }
+    let head = a.len() - at.len();
+    let mut out = [0.0; 4];
+    for k in 0..4 {
+        let mut tail = 0.0;
+        for (j, x0) in at.iter().enumerate() {
+            let d = (c[k][head + j] + x0) - 2.0 * b[k][head + j];
+            tail += d * d;
+        }
+        out[k] = simd.reduce_sum_f64s(simd.add_f64s(acc[k][0], acc[k][1])) + tail;
+    }
+    out
+}
+
+/// The order-2 or order-3 difference sum of one tau over `i in lo..hi`.
+#[inline(always)]
+fn diff_block<S: pulp::Simd>(
+    simd: S,
+    x: &[f64],
+    m: usize,
+    order: usize,
+    lo: usize,
+    hi: usize,
+) -> f64 {
+    if order == 2 {
+        second_diff_simd(
+            simd,
+            &x[lo..hi],
+            &x[lo + m..hi + m],
+            &x[lo + 2 * m..hi + 2 * m],
+        )
+    } else {
+        third_diff_simd(
+            simd,
+            &x[lo..hi],
+            &x[lo + m..hi + m],
+            &x[lo + 2 * m..hi + 2 * m],
+            &x[lo + 3 * m..hi + 3 * m],
+        )
+    }
+}
+
+/// Taus whose streams lie farther apart than this (`order * m` samples) are summed by
+/// [`column_walk`] instead of a shared sweep: 2^17 samples is 1 MiB of f64, half a usual L2.
+const COLUMN_MIN_SPAN: usize = 1 << 17;
+/// Width (samples) of a column of [`column_walk`].
+const COLUMN_WIDTH: usize = 256;
+
+/// The difference sum of one tau over terms `i in lo..hi`, in columns: the array is seen as rows
+/// of `m` samples, so the `order + 1` points of a term, `x[i + j m]`, sit in one column of
+/// consecutive rows. Walking a column of [`COLUMN_WIDTH`] samples down the rows, each row is
+/// loaded once and reused from L1 by the next `order` rows, where a sweep along `i` would load
+/// the array `order` times for this tau from wherever it is (the rows of a long tau do not stay
+/// in the caches between the streams).
+#[inline(always)]
+fn column_walk<S: pulp::Simd>(
+    simd: S,
+    x: &[f64],
+    m: usize,
+    order: usize,
+    lo: usize,
+    hi: usize,
+) -> f64 {
+    let mut s = 0.0;
+    let mut c0 = lo;
+    while c0 < (lo + m).min(hi) {
+        let w = COLUMN_WIDTH.min(lo + m - c0);
+        let mut r = c0;
+        while r < hi {
+            s += diff_block(simd, x, m, order, r, (r + w).min(hi));
+            r += m;
+        }
+        c0 += w;
+    }
+    s
+}
+
 #[inline(always)]
 fn overlapping_sums_inner<S: pulp::Simd>(
     simd: S,
@@ -408,43 +523,46 @@ fn overlapping_sums_inner<S: pulp::Simd>(
 ) -> Vec<f64> {
     let np = x.len();
     let mut out = vec![0.0; ms.len()];
-    let mut idx: Vec<usize> = (0..ms.len()).collect();
-    idx.sort_by_key(|&k| ms[k]);
     let n_of = |m: usize| np.saturating_sub(order * m);
-    let mut g = 0;
-    while g < idx.len() {
-        let end = (g + GROUP_TAUS).min(idx.len());
-        let group = &idx[g..end];
-        let nmax = group.iter().map(|&k| n_of(ms[k])).max().unwrap_or(0);
-        let mut lo = 0;
-        while lo < nmax {
-            let hi = lo + BLOCK;
-            for &k in group {
-                let m = ms[k];
-                let h = hi.min(n_of(m));
-                if m == 0 || lo >= h {
-                    continue;
+    let mut idx: Vec<usize> = (0..ms.len())
+        .filter(|&k| ms[k] > 0 && n_of(ms[k]) > 0)
+        .collect();
+    idx.sort_by_key(|&k| ms[k]);
+    let split = idx.partition_point(|&k| order * ms[k] < COLUMN_MIN_SPAN);
+    let (swept, walked) = idx.split_at(split);
+    for &k in walked {
+        out[k] = column_walk(simd, x, ms[k], order, 0, n_of(ms[k]));
+    }
+    // One sweep in blocks for the rest, the shortest tau's range first. A block's x[i] stream
+    // is shared by all taus; four taus at a time also share its loads (second differences).
+    let nmax = swept.first().map_or(0, |&k| n_of(ms[k]));
+    let mut lo = 0;
+    while lo < nmax {
+        let hi = lo + BLOCK;
+        let mut j = 0;
+        while j < swept.len() {
+            if order == 2 && j + 4 <= swept.len() && n_of(ms[swept[j + 3]]) >= hi {
+                let q: [usize; 4] = core::array::from_fn(|t| ms[swept[j + t]]);
+                let r = second_diff_simd4(
+                    simd,
+                    &x[lo..hi],
+                    core::array::from_fn(|t| &x[lo + q[t]..hi + q[t]]),
+                    core::array::from_fn(|t| &x[lo + 2 * q[t]..hi + 2 * q[t]]),
+                );
+                for t in 0..4 {
+                    out[swept[j + t]] += r[t];
                 }
-                out[k] += if order == 2 {
-                    second_diff_simd(
-                        simd,
-                        &x[lo..h],
-                        &x[lo + m..h + m],
-                        &x[lo + 2 * m..h + 2 * m],
-                    )
-                } else {
-                    third_diff_simd(
-                        simd,
-                        &x[lo..h],
-                        &x[lo + m..h + m],
-                        &x[lo + 2 * m..h + 2 * m],
-                        &x[lo + 3 * m..h + 3 * m],
-                    )
-                };
+                j += 4;
+                continue;
             }
-            lo = hi;
+            let k = swept[j];
+            let h = hi.min(n_of(ms[k]));
+            if lo < h {
+                out[k] += diff_block(simd, x, ms[k], order, lo, h);
+            }
+            j += 1;
         }
-        g = end;
+        lo = hi;
     }
     out
 }
@@ -573,6 +691,32 @@ mod tests {
                     (blocked[k] - direct).abs() <= 1e-11 * direct,
                     "order {order} m {m}"
                 );
+            }
+        }
+    }
+
+    #[test]
+    fn four_tau_kernel_equals_naive_sums_at_any_length() {
+        let x: Vec<f64> = (0..2000)
+            .map(|i| ((i * 7919) % 1013) as f64 * 0.01)
+            .collect();
+        let ms = [1usize, 5, 17, 300];
+        let check = |got: [f64; 4], lo: usize, len: usize| {
+            for (t, &m) in ms.iter().enumerate() {
+                let want: f64 = (lo..lo + len)
+                    .map(|i| (x[i + 2 * m] - 2.0 * x[i + m] + x[i]).powi(2))
+                    .sum();
+                assert!((got[t] - want).abs() <= 1e-12 * want, "m {m} len {len}");
+            }
+        };
+        for (lo, len) in [(0, 1), (3, 7), (11, 37), (0, 64), (5, 250)] {
+            let b = core::array::from_fn(|t| &x[lo + ms[t]..lo + ms[t] + len]);
+            let c = core::array::from_fn(|t| &x[lo + 2 * ms[t]..lo + 2 * ms[t] + len]);
+            let a = &x[lo..lo + len];
+            check(second_diff_simd4(pulp::Scalar::new(), a, b, c), lo, len);
+            #[cfg(target_arch = "x86_64")]
+            if let Some(simd) = pulp::x86::V3::try_new() {
+                check(second_diff_simd4(simd, a, b, c), lo, len);
             }
         }
     }

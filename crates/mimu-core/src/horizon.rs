@@ -30,7 +30,10 @@
 //!
 //! Host-side planning arithmetic in f64 (no heap; the residual scan is O(1) per sample per N
 //! through running sums).
+// Without std, `powi`/`sqrt` come from num-traits on thumbv7m; on a host target core already
+// has them, so the import is unused there.
 #[cfg(not(any(test, feature = "std")))]
+#[allow(unused_imports)]
 use num_traits::Float;
 
 use crate::ufir::taps::LsEval;
