@@ -3,6 +3,9 @@
 same ~100 log-spaced taus, both from the rate samples in memory (integration to phase
 included on both sides). Prints both times (wall and CPU), the ratios and mimu's peak memory
 against the input as f64; then 12 channels (4 IMUs x 3 axes) on all cores. Called by bench/allan/run.sh.
+
+Single-thread times are the fastest of several runs on each side (allantools 3, mimu 5), as
+timeit reports them: on a shared machine other work can only slow a run down.
 """
 import json
 import os
@@ -22,6 +25,8 @@ MIMU = os.path.join(ROOT, "target", "release", "mimu")
 SPEED = os.path.join(ROOT, "target", "release", "examples", "oadev_speed")
 RATE = 100.0
 N = 86_400 * 100
+AT_RUNS = 3
+MIMU_RUNS = 5
 
 
 def main():
@@ -44,20 +49,23 @@ def main():
     # integrates to phase inside, and so does mimu's figure (Phase::from_rate + the values).
     # Wall time is what a user waits; CPU time (this thread / process) is also printed
     # because on a shared machine the wall time counts the time other jobs had the core.
-    t = time.perf_counter()
-    c = time.process_time()
-    at_taus, at_dev, _, _ = allantools.oadev(y, rate=RATE, data_type="freq", taus=taus)
-    t_at = time.perf_counter() - t
-    c_at = time.process_time() - c
-    print(f"allantools {allantools.__version__} oadev from rate (1 thread):  wall {t_at:7.3f} s   "
+    t_at = c_at = float("inf")
+    for _ in range(AT_RUNS):
+        t = time.perf_counter()
+        c = time.process_time()
+        at_taus, at_dev, _, _ = allantools.oadev(y, rate=RATE, data_type="freq", taus=taus)
+        t_at = min(t_at, time.perf_counter() - t)
+        c_at = min(c_at, time.process_time() - c)
+    print(f"allantools {allantools.__version__} oadev from rate (1 thread, best of {AT_RUNS}):  wall {t_at:7.3f} s   "
           f"CPU {c_at:7.3f} s")
 
-    lib = json.loads(subprocess.run([SPEED, raw, repr(RATE), taus_file, "--channels", "12"],
+    lib = json.loads(subprocess.run([SPEED, raw, repr(RATE), taus_file, "--channels", "12",
+                                     "--repeat", str(MIMU_RUNS)],
                                     check=True, capture_output=True, text=True).stdout)
-    print(f"mimu-allan OADEV from rate (1 thread):       wall {lib['oadev_s']:7.3f} s   "
+    print(f"mimu-allan OADEV from rate (1 thread, best of {MIMU_RUNS}):       wall {lib['oadev_s']:7.3f} s   "
           f"CPU {lib['oadev_cpu_s']:7.3f} s   ratio wall {t_at / lib['oadev_s']:5.1f}x, "
           f"CPU {c_at / lib['oadev_cpu_s']:5.1f}x   (integration alone {lib['phase_s']:.3f} s)")
-    print(f"mimu-allan from rate + noise ID, edf, bounds, fit (1 thread): wall {lib['full_s']:7.3f} s   "
+    print(f"mimu-allan from rate + noise ID, edf, bounds, fit (1 thread, best of {MIMU_RUNS}): wall {lib['full_s']:7.3f} s   "
           f"ratio wall {t_at / lib['full_s']:5.1f}x")
 
     taus_arg = ",".join(f"{v:.2f}" for v in taus)

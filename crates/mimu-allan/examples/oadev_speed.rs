@@ -1,5 +1,8 @@
 //! Times the library on a raw little-endian f64 rate file (numpy's `tofile`), for
-//! bench/allan/run.sh: `oadev_speed FILE RATE_HZ TAUS_FILE [--channels K]`.
+//! bench/allan/run.sh: `oadev_speed FILE RATE_HZ TAUS_FILE [--channels K] [--repeat R]`.
+//!
+//! Each single-thread figure is the fastest of R runs (default 1), as `timeit` reports, since
+//! on a shared machine a run can only be slowed down by other work, never sped up.
 //!
 //! Prints one JSON line: `phase_s` (integrating the rate samples to phase), `oadev_s` (that
 //! integration plus the OADEV values at the taus in TAUS_FILE, one per line, one thread: the
@@ -33,10 +36,17 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         .filter(|l| !l.trim().is_empty())
         .map(|l| l.trim().parse())
         .collect::<Result<_, _>>()?;
-    let channels: usize = match args.iter().position(|a| a == "--channels") {
-        Some(i) => args.get(i + 1).ok_or("--channels K")?.parse()?,
-        None => 0,
+    let flag = |name: &str, default: usize| -> Result<usize, Box<dyn std::error::Error>> {
+        match args.iter().position(|a| a == name) {
+            Some(i) => Ok(args
+                .get(i + 1)
+                .ok_or(format!("{name} needs a value"))?
+                .parse()?),
+            None => Ok(default),
+        }
     };
+    let channels = flag("--channels", 0)?;
+    let repeat = flag("--repeat", 1)?.max(1);
     let read = || -> Result<Vec<f64>, Box<dyn std::error::Error>> {
         let bytes = std::fs::read(&args[1])?;
         Ok(bytes
@@ -46,35 +56,44 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let y = read()?;
     let n = y.len();
-    let c0 = thread_cpu_s();
-    let t0 = Instant::now();
-    let phase = Phase::from_rate(y, rate)?;
-    let phase_s = t0.elapsed().as_secs_f64();
     let ms: Vec<u64> = taus.iter().map(|t| (t * rate).round() as u64).collect();
-    let t1 = Instant::now();
-    let values = deviations_at(phase.samples(), phase.tau0_s(), Deviation::Oadev, &ms);
-    let oadev_s = phase_s + t1.elapsed().as_secs_f64();
-    let oadev_cpu_s = thread_cpu_s() - c0;
     let opts = Options {
         deviations: vec![Deviation::Oadev],
         taus: TauGrid::Explicit(taus.clone()),
         confidence: 0.683,
     };
-    let t2 = Instant::now();
-    let a = analyze(&phase, &opts)?;
-    let fit = weighted_fit(
-        &a.curves[0].points,
-        0.683,
-        &TermUnits::for_rate_unit("deg/s"),
-    );
-    let full_s = phase_s + t2.elapsed().as_secs_f64();
+    let (mut phase_s, mut oadev_s, mut oadev_cpu_s, mut full_s) =
+        (f64::MAX, f64::MAX, f64::MAX, f64::MAX);
+    let mut values = Vec::new();
+    let mut arw = f64::NAN;
+    for _ in 0..repeat {
+        let y = y.clone();
+        let c0 = thread_cpu_s();
+        let t0 = Instant::now();
+        let phase = Phase::from_rate(y, rate)?;
+        let p_s = t0.elapsed().as_secs_f64();
+        let t1 = Instant::now();
+        values = deviations_at(phase.samples(), phase.tau0_s(), Deviation::Oadev, &ms);
+        oadev_s = oadev_s.min(p_s + t1.elapsed().as_secs_f64());
+        oadev_cpu_s = oadev_cpu_s.min(thread_cpu_s() - c0);
+        phase_s = phase_s.min(p_s);
+        let t2 = Instant::now();
+        let a = analyze(&phase, &opts)?;
+        let fit = weighted_fit(
+            &a.curves[0].points,
+            0.683,
+            &TermUnits::for_rate_unit("deg/s"),
+        );
+        full_s = full_s.min(p_s + t2.elapsed().as_secs_f64());
+        arw = fit.arw.value.unwrap_or(f64::NAN);
+    }
+    drop(y);
     let checksum: f64 = values.iter().map(|v| v.0).sum();
     let mut line = format!(
         "{{\"samples\": {n}, \"taus\": {}, \"phase_s\": {phase_s:.4}, \"oadev_s\": {oadev_s:.4}, \"oadev_cpu_s\": {oadev_cpu_s:.4}, \"full_s\": {full_s:.4}, \"arw\": {:e}, \"checksum\": {checksum:e}",
         ms.len(),
-        fit.arw.value.unwrap_or(f64::NAN)
+        arw
     );
-    drop(phase);
     if channels > 0 {
         let mut phases = Vec::with_capacity(channels);
         for _ in 0..channels {

@@ -13,9 +13,10 @@ pub enum DataKind {
 /// A phase series `x[0..np]` sampled at `rate_hz`.
 ///
 /// Built from rate samples `y[0..N]` in place, in the vector that held them (one extra element):
-/// `x[0] = 0, x[k+1] = x[k] + (y[k] - mean(y)) tau0` (DESIGN.md "Allan variance"). Removing the mean
-/// changes no deviation (differences of a linear phase ramp vanish, also after TOTDEV's odd
-/// reflection) and keeps the cumulative sum small, so a day-long log loses no precision.
+/// `x[0] = 0, x[k+1] = x[k] + (y[k] - r0) tau0` (DESIGN.md "Allan variance"), with `r0` the mean of
+/// the first 4096 samples. Removing a constant rate changes no deviation (differences of a linear
+/// phase ramp vanish, also after TOTDEV's odd reflection) and keeps the cumulative sum small (a
+/// gyro's bias would otherwise dominate it), so a day-long log loses no precision.
 #[derive(Debug, Clone)]
 pub struct Phase {
     x: Vec<f64>,
@@ -29,7 +30,7 @@ impl Phase {
     /// ```
     /// use mimu_allan::Phase;
     /// let p = Phase::from_rate(vec![1.0, 3.0, 2.0], 2.0).unwrap();
-    /// // mean 2 removed, tau0 = 0.5 s
+    /// // reference rate 2 (the mean of the first 4096 samples) removed, tau0 = 0.5 s
     /// assert_eq!(p.samples(), &[0.0, -0.5, 0.0, 0.0]);
     /// ```
     pub fn from_rate(mut rate: Vec<f64>, rate_hz: f64) -> Result<Phase, AllanError> {
@@ -40,19 +41,11 @@ impl Phase {
                 needed: 2,
             });
         }
-        // two passes over the samples: block sums (checking finiteness), then the integration
-        let sums = block_sums(&rate)?;
-        let mean = sums.iter().sum::<f64>() / rate.len() as f64;
         let tau0 = 1.0 / rate_hz;
-        let mut starts = Vec::with_capacity(sums.len());
-        let mut total = 0.0;
-        for (b, sum) in sums.iter().enumerate() {
-            starts.push(total);
-            let len = BLOCK.min(rate.len() - b * BLOCK);
-            total += (sum - mean * len as f64) * tau0;
-        }
+        let head = &rate[..BLOCK.min(rate.len())];
+        let reference = head.iter().sum::<f64>() / head.len() as f64;
         rate.reserve_exact(1);
-        integrate(&mut rate, &starts, mean, tau0);
+        let total = integrate(&mut rate, reference, tau0)?;
         rate.push(total);
         Ok(Phase { x: rate, rate_hz })
     }
@@ -98,28 +91,48 @@ impl Phase {
     }
 }
 
-/// Samples per block of the integration.
+/// Samples per block of the integration (32 KiB: a block stays in L1/L2 between its two passes).
 const BLOCK: usize = 4096;
+/// Independent chains per block.
+const CHAINS: usize = 4;
 
-/// The sum of each block of [`BLOCK`] samples (eight independent accumulators, so it
-/// vectorizes), or the first sample that is NaN or infinite.
-fn block_sums(v: &[f64]) -> Result<Vec<f64>, AllanError> {
-    // an all-ones exponent is inf or NaN; the test is branch-free, so the pass vectorizes
+/// Replaces `v[k]` by `sum_{j<k} (v[j] - reference) tau0` and returns the sum over all of `v`,
+/// or the first sample that is NaN or infinite.
+///
+/// One pass over memory: each block is read once from memory for its [`CHAINS`] segment sums
+/// (eight accumulators each, with a branch-free finiteness test, so it vectorizes) and then
+/// integrated from the cache as [`CHAINS`] independent chains, whose start values come from the
+/// segment sums, so that the additions do not wait on each other.
+fn integrate(v: &mut [f64], reference: f64, tau0: f64) -> Result<f64, AllanError> {
+    // an all-ones exponent is inf or NaN
     const EXP: u64 = 0x7ff0_0000_0000_0000;
-    let mut sums = Vec::with_capacity(v.len().div_ceil(BLOCK));
-    for (b, block) in v.chunks(BLOCK).enumerate() {
-        let mut acc = [0.0f64; 8];
+    let step = |acc: &mut f64, s: &mut f64| {
+        let y = *s;
+        *s = *acc;
+        *acc += (y - reference) * tau0;
+    };
+    let mut total = 0.0;
+    for (b, block) in v.chunks_mut(BLOCK).enumerate() {
         let mut bad = 0u64;
-        let (c8, rest) = block.as_chunks::<8>();
-        for c in c8 {
-            for k in 0..8 {
-                acc[k] += c[k];
-                bad |= (c[k].to_bits() & EXP == EXP) as u64;
+        let seg = block.len().div_ceil(CHAINS);
+        let mut starts = [0.0f64; CHAINS];
+        for (q, part) in block.chunks(seg).enumerate() {
+            starts[q] = total;
+            let mut acc = [0.0f64; 8];
+            let (c8, rest) = part.as_chunks::<8>();
+            for c in c8 {
+                for k in 0..8 {
+                    acc[k] += c[k];
+                    bad |= (c[k].to_bits() & EXP == EXP) as u64;
+                }
             }
-        }
-        for (k, &y) in rest.iter().enumerate() {
-            acc[k] += y;
-            bad |= (y.to_bits() & EXP == EXP) as u64;
+            for (k, &y) in rest.iter().enumerate() {
+                acc[k] += y;
+                bad |= (y.to_bits() & EXP == EXP) as u64;
+            }
+            let sum =
+                ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]));
+            total += (sum - reference * part.len() as f64) * tau0;
         }
         if bad != 0 {
             let i = block.iter().position(|y| !y.is_finite()).unwrap_or(0);
@@ -128,39 +141,16 @@ fn block_sums(v: &[f64]) -> Result<Vec<f64>, AllanError> {
                 value: block[i],
             });
         }
-        sums.push(
-            ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7])),
-        );
-    }
-    Ok(sums)
-}
-
-/// Replaces `v[k]` by `sum_{j<k} (v[j] - mean) tau0`, block by block from the block start
-/// values `starts` (from the block sums), four blocks at a time as independent chains so
-/// that the additions do not wait on each other.
-fn integrate(v: &mut [f64], starts: &[f64], mean: f64, tau0: f64) {
-    let step = |acc: &mut f64, s: &mut f64| {
-        let y = *s;
-        *s = *acc;
-        *acc += (y - mean) * tau0;
-    };
-    let mut blocks = v.chunks_mut(BLOCK).zip(starts.iter().copied());
-    loop {
-        let four: Vec<(&mut [f64], f64)> = blocks.by_ref().take(4).collect();
-        if four.is_empty() {
-            break;
-        }
-        if four.len() == 4 && four.iter().all(|(b, _)| b.len() == BLOCK) {
-            let mut it = four.into_iter();
-            let (b0, mut a0) = it.next().unwrap_or_default();
-            let (b1, mut a1) = it.next().unwrap_or_default();
-            let (b2, mut a2) = it.next().unwrap_or_default();
-            let (b3, mut a3) = it.next().unwrap_or_default();
-            for (((s0, s1), s2), s3) in b0
+        if block.len() == BLOCK {
+            let [mut a0, mut a1, mut a2, mut a3] = starts;
+            let (q01, q23) = block.split_at_mut(2 * seg);
+            let (q0, q1) = q01.split_at_mut(seg);
+            let (q2, q3) = q23.split_at_mut(seg);
+            for (((s0, s1), s2), s3) in q0
                 .iter_mut()
-                .zip(b1.iter_mut())
-                .zip(b2.iter_mut())
-                .zip(b3.iter_mut())
+                .zip(q1.iter_mut())
+                .zip(q2.iter_mut())
+                .zip(q3.iter_mut())
             {
                 step(&mut a0, s0);
                 step(&mut a1, s1);
@@ -168,13 +158,13 @@ fn integrate(v: &mut [f64], starts: &[f64], mean: f64, tau0: f64) {
                 step(&mut a3, s3);
             }
         } else {
-            for (b, mut acc) in four {
-                for s in b.iter_mut() {
-                    step(&mut acc, s);
-                }
+            let mut acc = starts[0];
+            for s in block.iter_mut() {
+                step(&mut acc, s);
             }
         }
     }
+    Ok(total)
 }
 
 fn check_rate(rate_hz: f64) -> Result<(), AllanError> {
@@ -221,18 +211,9 @@ mod tests {
         let y: Vec<f64> = (0..n)
             .map(|i| 0.3 + ((i * 7919) % 1013) as f64 * 1e-3)
             .collect();
-        // compensated (Neumaier) mean, so that the reference's own drift does not count
-        let (mut sum, mut comp) = (0.0f64, 0.0f64);
-        for &v in &y {
-            let t = sum + v;
-            comp += if sum.abs() >= v.abs() {
-                (sum - t) + v
-            } else {
-                (v - t) + sum
-            };
-            sum = t;
-        }
-        let mean = (sum + comp) / n as f64;
+        // the reference rate, as from_rate takes it (the mean of the first block): a different
+        // reference would only add a linear ramp, but that ramp would count here
+        let mean = y[..BLOCK].iter().sum::<f64>() / BLOCK as f64;
         let p = Phase::from_rate(y.clone(), 50.0).unwrap();
         let x = p.samples();
         assert_eq!(x.len(), n + 1);
