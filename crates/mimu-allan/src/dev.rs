@@ -213,72 +213,10 @@ pub fn deviations_at(x: &[f64], tau0_s: f64, dev: Deviation, ms: &[u64]) -> Vec<
         .collect()
 }
 
-/// Sum of squared overlapping second differences, `sum_{i<n} (x[i+2m] - 2x[i+m] + x[i])^2`.
+/// Sum of squared overlapping second differences, `sum_{i<n} (x[i+2m] - 2x[i+m] + x[i])^2`,
+/// through the same SIMD kernels as [`overlapping_sums`].
 pub fn second_diff_sq_sum(x: &[f64], m: usize, n: usize) -> f64 {
-    second_diff_range(x, m, 0, n)
-}
-
-/// The same sum over `i in lo..hi`. Sixteen independent accumulators let the compiler keep the
-/// loop in SIMD registers.
-#[inline(always)]
-fn second_diff_range(x: &[f64], m: usize, lo: usize, hi: usize) -> f64 {
-    let len = hi - lo;
-    let a = &x[lo..hi];
-    let b = &x[lo + m..hi + m];
-    let c = &x[lo + 2 * m..hi + 2 * m];
-    let mut acc = [0.0f64; 16];
-    let mut i = 0;
-    while i + 16 <= len {
-        let (a16, b16, c16) = (&a[i..i + 16], &b[i..i + 16], &c[i..i + 16]);
-        for k in 0..16 {
-            let d = (c16[k] + a16[k]) - 2.0 * b16[k];
-            acc[k] += d * d;
-        }
-        i += 16;
-    }
-    let mut tail = 0.0;
-    while i < len {
-        let d = (c[i] + a[i]) - 2.0 * b[i];
-        tail += d * d;
-        i += 1;
-    }
-    sum16(&acc) + tail
-}
-
-/// `sum_{i in lo..hi} (x[i+3m] - 3x[i+2m] + 3x[i+m] - x[i])^2`.
-#[inline(always)]
-fn third_diff_range(x: &[f64], m: usize, lo: usize, hi: usize) -> f64 {
-    let len = hi - lo;
-    let a = &x[lo..hi];
-    let b = &x[lo + m..hi + m];
-    let c = &x[lo + 2 * m..hi + 2 * m];
-    let e = &x[lo + 3 * m..hi + 3 * m];
-    let mut acc = [0.0f64; 16];
-    let mut i = 0;
-    while i + 16 <= len {
-        let (a16, b16, c16, e16) = (&a[i..i + 16], &b[i..i + 16], &c[i..i + 16], &e[i..i + 16]);
-        for k in 0..16 {
-            let d = (e16[k] - a16[k]) - 3.0 * (c16[k] - b16[k]);
-            acc[k] += d * d;
-        }
-        i += 16;
-    }
-    let mut tail = 0.0;
-    while i < len {
-        let d = (e[i] - a[i]) - 3.0 * (c[i] - b[i]);
-        tail += d * d;
-        i += 1;
-    }
-    sum16(&acc) + tail
-}
-
-#[inline(always)]
-fn sum16(a: &[f64; 16]) -> f64 {
-    let mut h = [0.0; 8];
-    for k in 0..8 {
-        h[k] = a[k] + a[k + 8];
-    }
-    ((h[0] + h[4]) + (h[2] + h[6])) + ((h[1] + h[5]) + (h[3] + h[7]))
+    overlapping_sums(&x[..n + 2 * m], &[m], 2)[0]
 }
 
 /// Block length (samples) of the cache-blocked multi-tau pass.
@@ -485,28 +423,21 @@ const COLUMN_MIN_SPAN: usize = 1 << 17;
 /// Width (samples) of a column of [`column_walk`].
 const COLUMN_WIDTH: usize = 256;
 
-/// The difference sum of one tau over terms `i in lo..hi`, in columns: the array is seen as rows
+/// The difference sum of one tau over its terms `i < n`, in columns: the array is seen as rows
 /// of `m` samples, so the `order + 1` points of a term, `x[i + j m]`, sit in one column of
 /// consecutive rows. Walking a column of [`COLUMN_WIDTH`] samples down the rows, each row is
 /// loaded once and reused from L1 by the next `order` rows, where a sweep along `i` would load
 /// the array `order` times for this tau from wherever it is (the rows of a long tau do not stay
 /// in the caches between the streams).
 #[inline(always)]
-fn column_walk<S: pulp::Simd>(
-    simd: S,
-    x: &[f64],
-    m: usize,
-    order: usize,
-    lo: usize,
-    hi: usize,
-) -> f64 {
+fn column_walk<S: pulp::Simd>(simd: S, x: &[f64], m: usize, order: usize, n: usize) -> f64 {
     let mut s = 0.0;
-    let mut c0 = lo;
-    while c0 < (lo + m).min(hi) {
-        let w = COLUMN_WIDTH.min(lo + m - c0);
+    let mut c0 = 0;
+    while c0 < m.min(n) {
+        let w = COLUMN_WIDTH.min(m - c0);
         let mut r = c0;
-        while r < hi {
-            s += diff_block(simd, x, m, order, r, (r + w).min(hi));
+        while r < n {
+            s += diff_block(simd, x, m, order, r, (r + w).min(n));
             r += m;
         }
         c0 += w;
@@ -531,7 +462,7 @@ fn overlapping_sums_inner<S: pulp::Simd>(
     let split = idx.partition_point(|&k| order * ms[k] < COLUMN_MIN_SPAN);
     let (swept, walked) = idx.split_at(split);
     for &k in walked {
-        out[k] = column_walk(simd, x, ms[k], order, 0, n_of(ms[k]));
+        out[k] = column_walk(simd, x, ms[k], order, n_of(ms[k]));
     }
     // One sweep in blocks for the rest, the shortest tau's range first. A block's x[i] stream
     // is shared by all taus; four taus at a time also share its loads (second differences).
@@ -579,7 +510,7 @@ fn second_diff_strided(x: &[f64], m: usize, stride: usize, n: usize) -> f64 {
 
 fn third_diff_strided(x: &[f64], m: usize, stride: usize, n: usize) -> f64 {
     if stride == 1 {
-        return third_diff_range(x, m, 0, n);
+        return overlapping_sums(&x[..n + 3 * m], &[m], 3)[0];
     }
     let mut s = 0.0;
     for k in 0..n {
@@ -682,11 +613,16 @@ mod tests {
             let blocked = overlapping_sums(&x, &ms, order);
             for (k, &m) in ms.iter().enumerate() {
                 let n = x.len() - order * m;
-                let direct = if order == 2 {
-                    second_diff_range(&x, m, 0, n)
-                } else {
-                    third_diff_range(&x, m, 0, n)
-                };
+                let direct: f64 = (0..n)
+                    .map(|i| {
+                        if order == 2 {
+                            x[i + 2 * m] - 2.0 * x[i + m] + x[i]
+                        } else {
+                            x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
+                        }
+                    })
+                    .map(|d| d * d)
+                    .sum();
                 assert!(
                     (blocked[k] - direct).abs() <= 1e-11 * direct,
                     "order {order} m {m}"
