@@ -35,8 +35,9 @@ pub enum AllanError {
     /// The confidence level is not in (0, 1).
     #[error("confidence {0} is not between 0 and 1")]
     BadConfidence(f64),
-    /// An input file could not be read or parsed.
-    #[error("{path}:{line}: {reason}")]
+    /// An input file could not be read or parsed (`path:line: reason`, or `path: reason` when
+    /// the error is not tied to a line).
+    #[error("{path}{}: {reason}", line_suffix(*line))]
     Input {
         /// The file.
         path: String,
@@ -61,4 +62,13 @@ fn describe(d: &[DroppedTau]) -> String {
         .map(|t| format!("tau {} s ({}): {}", t.tau_s, t.deviation.name(), t.reason))
         .collect::<Vec<_>>()
         .join("; ")
+}
+
+/// `":N"` for a 1-based line, nothing for line 0 (no line).
+fn line_suffix(line: u64) -> String {
+    if line == 0 {
+        String::new()
+    } else {
+        format!(":{line}")
+    }
 }

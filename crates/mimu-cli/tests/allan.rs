@@ -184,6 +184,12 @@ fn bad_cells_name_file_and_line() {
     std::fs::write(&f, "1\n2\n3\n").unwrap();
     let e = stderr(&mimu(&[f.to_str().unwrap()]));
     assert!(e.contains("needs --rate"), "{e}");
+    // an error not tied to a line names the file alone, with no line 0
+    assert!(e.contains("plain.txt: plain text needs --rate"), "{e}");
+    let c = d.join("no_t.csv");
+    std::fs::write(&c, "n,gx\n0,1.5\n1,1.25\n").unwrap();
+    let e = stderr(&mimu(&[c.to_str().unwrap()]));
+    assert!(e.contains("no_t.csv: no t column: give --rate HZ"), "{e}");
 }
 
 #[test]
