@@ -19,6 +19,24 @@ pub struct Channel {
     pub samples: Vec<f64>,
 }
 
+impl Channel {
+    /// True when the column counts samples (at least three, whole numbers rising by exactly 1,
+    /// like a `n_samples` or `index` column): a counter, not a measurement.
+    ///
+    /// ```
+    /// use mimu_allan::input::Channel;
+    /// let c = |s: Vec<f64>| Channel { name: "n".into(), unit: None, samples: s };
+    /// assert!(c(vec![7.0, 8.0, 9.0, 10.0]).counts_samples());
+    /// assert!(!c(vec![7.0, 8.0, 9.5]).counts_samples());
+    /// assert!(!c(vec![0.0, 1.0]).counts_samples());
+    /// ```
+    pub fn counts_samples(&self) -> bool {
+        self.samples.len() >= 3
+            && self.samples[0].fract() == 0.0
+            && self.samples.windows(2).all(|w| w[1] - w[0] == 1.0)
+    }
+}
+
 /// The channels of a log and its sample rate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
@@ -26,6 +44,27 @@ pub struct Table {
     pub channels: Vec<Channel>,
     /// Sample rate in Hz (given, or from the `t` column).
     pub rate_hz: f64,
+}
+
+impl Table {
+    /// Keeps the channels named in `names`, in that order; a name no channel has is an error
+    /// that lists the channels there are.
+    pub fn select(mut self, path: &Path, names: &[String]) -> Result<Table, AllanError> {
+        let mut picked = Vec::with_capacity(names.len());
+        for name in names {
+            let Some(k) = self.channels.iter().position(|c| &c.name == name) else {
+                let have: Vec<&str> = self.channels.iter().map(|c| c.name.as_str()).collect();
+                return Err(err(
+                    path,
+                    0,
+                    format!("no channel '{name}' (there are: {})", have.join(", ")),
+                ));
+            };
+            picked.push(self.channels.swap_remove(k));
+        }
+        self.channels = picked;
+        Ok(self)
+    }
 }
 
 /// Relative disagreement between `--rate` and the `t` column above which the read fails.
@@ -89,6 +128,31 @@ fn is_time(name: &str) -> bool {
 /// assert!(e.contains("log.csv:2") && e.contains("contradicts the t column"), "{e}");
 /// ```
 pub fn read_table(path: &Path, rate_hz: Option<f64>) -> Result<Table, AllanError> {
+    read_table_columns(path, rate_hz, None)
+}
+
+/// [`read_table`] keeping only the columns named in `columns` (in that order), when given: the
+/// other columns' cells are counted but neither parsed nor kept, and a name the header does not
+/// have is an error on the header line that lists the columns there are.
+///
+/// ```
+/// let dir = std::env::temp_dir().join(format!("mimu-allan-doc-cols-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let f = dir.join("log.csv");
+/// std::fs::write(&f, "t,gx,note,gy\n0,1,x,2\n0.01,3,y,4\n").unwrap();
+/// let cols = ["gy".to_string(), "gx".to_string()];
+/// let t = mimu_allan::input::read_table_columns(&f, None, Some(&cols)).unwrap();
+/// assert_eq!(t.channels[0].samples, vec![2.0, 4.0]);
+/// assert_eq!(t.channels[1].name, "gx");
+/// let bad = ["gz".to_string()];
+/// let e = mimu_allan::input::read_table_columns(&f, None, Some(&bad)).unwrap_err().to_string();
+/// assert!(e.contains("log.csv:1") && e.contains("no column 'gz'") && e.contains("t, gx, note, gy"), "{e}");
+/// ```
+pub fn read_table_columns(
+    path: &Path,
+    rate_hz: Option<f64>,
+    columns: Option<&[String]>,
+) -> Result<Table, AllanError> {
     let io = |source| AllanError::Io {
         path: path.display().to_string(),
         source,
@@ -103,6 +167,7 @@ pub fn read_table(path: &Path, rate_hz: Option<f64>) -> Result<Table, AllanError
     let mut units: Vec<Option<String>> = Vec::new();
     let mut cols: Vec<Vec<f64>> = Vec::new();
     let mut time_col: Option<usize> = None;
+    let mut keep: Vec<bool> = Vec::new();
     let mut first = true;
     let mut plain = false;
     // t column statistics
@@ -150,6 +215,22 @@ pub fn read_table(path: &Path, rate_hz: Option<f64>) -> Result<Table, AllanError
                         units.push(u);
                     }
                     time_col = names.iter().position(|n| is_time(n));
+                    keep = vec![columns.is_none(); names.len()];
+                    for want in columns.unwrap_or_default() {
+                        match names.iter().position(|n| n == want) {
+                            Some(j) => keep[j] = true,
+                            None => {
+                                return Err(err(
+                                    path,
+                                    line_no,
+                                    format!(
+                                        "no column '{want}' (the header has: {})",
+                                        names.join(", ")
+                                    ),
+                                ));
+                            }
+                        }
+                    }
                     cols = names.iter().map(|_| Vec::new()).collect();
                     header = Some(names);
                     continue;
@@ -164,6 +245,7 @@ pub fn read_table(path: &Path, rate_hz: Option<f64>) -> Result<Table, AllanError
                 }
                 header = Some(vec!["value".to_string()]);
                 units.push(None);
+                keep.push(true);
                 cols.push(Vec::new());
             }
             let names = header.as_ref().map_or(&[][..], |h| h.as_slice());
@@ -181,6 +263,9 @@ pub fn read_table(path: &Path, rate_hz: Option<f64>) -> Result<Table, AllanError
                         line_no,
                         format!("{} cells, the header has {}", j + 1, names.len()),
                     ));
+                }
+                if !keep[j] && Some(j) != time_col {
+                    continue;
                 }
                 let v = parse_cell(path, line_no, &names[j], cell)?;
                 if Some(j) == time_col {
@@ -267,7 +352,7 @@ pub fn read_table(path: &Path, rate_hz: Option<f64>) -> Result<Table, AllanError
         .zip(units)
         .zip(cols)
         .enumerate()
-        .filter(|(j, _)| Some(*j) != time_col)
+        .filter(|(j, _)| Some(*j) != time_col && keep[*j])
         .map(|(_, ((name, unit), samples))| Channel {
             name,
             unit,
@@ -277,8 +362,12 @@ pub fn read_table(path: &Path, rate_hz: Option<f64>) -> Result<Table, AllanError
     if channels.is_empty() {
         return Err(err(path, 0, "no channel columns besides t"));
     }
-    Ok(Table {
+    let table = Table {
         channels,
         rate_hz: rate,
-    })
+    };
+    match columns {
+        Some(names) => table.select(path, names),
+        None => Ok(table),
+    }
 }

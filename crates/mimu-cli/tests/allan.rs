@@ -249,3 +249,138 @@ fn constant_signal_gives_zero_not_nan() {
         }
     }
 }
+
+/// A CSV without units or a `t` column, like the imucal calibration session: a sample counter,
+/// three gyro and three accelerometer columns.
+fn unitless_imu_csv(path: &PathBuf, n: usize) {
+    let cols: Vec<Vec<f64>> = (0..6).map(|k| noise(n, 10 + k as u64)).collect();
+    let mut s = String::from("n_samples,gyr_x,gyr_y,gyr_z,acc_x,acc_y,acc_z\n");
+    for i in 0..n {
+        s += &i.to_string();
+        for c in &cols {
+            s += &format!(",{}", c[i]);
+        }
+        s.push('\n');
+    }
+    std::fs::write(path, s).unwrap();
+}
+
+#[test]
+fn columns_pick_and_order_channels_and_a_sample_counter_is_not_analysed() {
+    let d = tmp("columns");
+    let csv = d.join("session.csv");
+    unitless_imu_csv(&csv, 5_000);
+    let f = csv.to_str().unwrap();
+    // default: every column but the counter, with a note naming it
+    let o = mimu(&[f, "--rate", "100", "--json", "-"]);
+    ok(&o);
+    let e = stderr(&o);
+    assert!(
+        e.contains("column 'n_samples' counts samples (0, 1, 2, ...)") && e.contains("--columns"),
+        "{e}"
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let names: Vec<&str> = doc["channels"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| c["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["gyr_x", "gyr_y", "gyr_z", "acc_x", "acc_y", "acc_z"]
+    );
+    // --columns: those, in that order; a counter asked for by name is analysed
+    let o = mimu(&[
+        f,
+        "--rate",
+        "100",
+        "--columns",
+        "gyr_z,gyr_x",
+        "--json",
+        "-",
+    ]);
+    ok(&o);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ch = doc["channels"].as_array().unwrap();
+    assert_eq!(ch.len(), 2);
+    assert_eq!(ch[0]["name"], "gyr_z");
+    assert_eq!(ch[1]["name"], "gyr_x");
+    assert!(!stderr(&o).contains("counts samples"));
+    // an unknown column: the header line and the columns there are
+    let o = mimu(&[f, "--rate", "100", "--columns", "gyr_x,gyr_q"]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("session.csv:1: no column 'gyr_q'")
+            && e.contains("n_samples, gyr_x, gyr_y, gyr_z, acc_x, acc_y, acc_z"),
+        "{e}"
+    );
+    // unselected columns are not parsed: a bad cell there does not stop the run
+    let text = std::fs::read_to_string(&csv)
+        .unwrap()
+        .replacen("\n1,", "\n1,oops", 1);
+    let bad = d.join("bad_other.csv");
+    std::fs::write(&bad, text).unwrap();
+    ok(&mimu(&[
+        bad.to_str().unwrap(),
+        "--rate",
+        "100",
+        "--columns",
+        "acc_x",
+    ]));
+    let o = mimu(&[bad.to_str().unwrap(), "--rate", "100", "--columns", "gyr_x"]);
+    assert!(
+        stderr(&o).contains("bad_other.csv:3: column 'gyr_x'"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn units_by_column_name_reach_every_channel() {
+    let d = tmp("unitmap");
+    let csv = d.join("session.csv");
+    unitless_imu_csv(&csv, 5_000);
+    let f = csv.to_str().unwrap();
+    let o = mimu(&[
+        f,
+        "--rate",
+        "100",
+        "--unit",
+        "gyr_*=deg/s,acc_*=m/s^2",
+        "--json",
+        "-",
+    ]);
+    ok(&o);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for c in doc["channels"].as_array().unwrap() {
+        let want = if c["name"].as_str().unwrap().starts_with("acc") {
+            "m/s^2"
+        } else {
+            "deg/s"
+        };
+        assert_eq!(c["unit"], want, "{}", c["name"]);
+    }
+    // a pattern that matches nothing is an error, not ignored
+    let o = mimu(&[f, "--rate", "100", "--unit", "gyro_*=deg/s"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("no channel matches 'gyro_*'"),
+        "{}",
+        stderr(&o)
+    );
+    // a header unit that --unit contradicts
+    let h = d.join("headed.csv");
+    write_csv(&h, 100.0, &[("gx[rad/s]", noise(2_000, 9))]);
+    let o = mimu(&[h.to_str().unwrap(), "--unit", "gx=deg/s"]);
+    assert!(!o.status.success());
+    assert!(
+        stderr(&o).contains("column 'gx' is in rad/s by its header, but --unit says deg/s"),
+        "{}",
+        stderr(&o)
+    );
+    // not NAME=UNIT
+    let o = mimu(&[f, "--rate", "100", "--unit", "gyr_x=,acc_x=g"]);
+    assert!(!o.status.success() && stderr(&o).contains("is not NAME=UNIT"));
+}

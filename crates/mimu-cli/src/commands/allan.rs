@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use mimu_allan::fit::{self, NoiseTerms, Term, TermUnits};
-use mimu_allan::input::read_table;
+use mimu_allan::input::read_table_columns;
 use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many};
 use serde_json::{Value, json};
 
@@ -39,10 +39,16 @@ pub struct Args {
     /// Confidence level of the bounds.
     #[arg(long, default_value_t = mimu_allan::DEFAULT_CONFIDENCE)]
     pub ci: f64,
+    /// Channels to analyse, comma-separated column names, in that order [default: every column
+    /// but `t` and sample counters].
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    pub columns: Option<Vec<String>>,
     /// Unit of the samples when the header does not state it (rate data: deg/s, rad/s, m/s^2,
-    /// g; phase data: deg, rad) [default: deg/s for rate, deg for phase].
-    #[arg(long)]
-    pub unit: Option<String>,
+    /// g; phase data: deg, rad) [default: deg/s for rate, deg for phase]. Either one unit for
+    /// every channel, or NAME=UNIT pairs, comma-separated, where NAME may end in `*` to match a
+    /// prefix: `gyr_*=deg/s,acc_*=m/s^2`.
+    #[arg(long, value_parser = parse_units)]
+    pub unit: Option<UnitMap>,
     /// Write the results as JSON to PATH (`-` for stdout, which then replaces the table).
     #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
@@ -57,6 +63,69 @@ pub struct Args {
 /// The deviations asked for, in order.
 #[derive(Debug, Clone)]
 pub struct DevList(pub Vec<Deviation>);
+
+/// `--unit`: one unit for every channel, or units by channel name (a trailing `*` matches a
+/// prefix).
+#[derive(Debug, Clone, PartialEq)]
+pub enum UnitMap {
+    /// The same unit for every channel whose header states none.
+    All(String),
+    /// `(pattern, unit)` pairs.
+    ByName(Vec<(String, String)>),
+}
+
+fn parse_units(s: &str) -> Result<UnitMap, String> {
+    if !s.contains('=') {
+        return Ok(UnitMap::All(s.trim().to_string()));
+    }
+    let mut pairs = Vec::new();
+    for item in s.split(',') {
+        let (name, unit) = item
+            .split_once('=')
+            .ok_or_else(|| format!("'{item}' is not NAME=UNIT"))?;
+        let (name, unit) = (name.trim(), unit.trim());
+        if name.is_empty() || unit.is_empty() {
+            return Err(format!("'{item}' is not NAME=UNIT"));
+        }
+        pairs.push((name.to_string(), unit.to_string()));
+    }
+    Ok(UnitMap::ByName(pairs))
+}
+
+fn pattern_matches(pattern: &str, name: &str) -> bool {
+    match pattern.strip_suffix('*') {
+        Some(prefix) => name.starts_with(prefix),
+        None => name == pattern,
+    }
+}
+
+impl UnitMap {
+    /// The unit `--unit` gives channel `name`, if any.
+    fn unit_for(&self, name: &str) -> Option<&str> {
+        match self {
+            UnitMap::All(u) => Some(u),
+            UnitMap::ByName(pairs) => pairs
+                .iter()
+                .find(|(p, _)| pattern_matches(p, name))
+                .map(|(_, u)| u.as_str()),
+        }
+    }
+
+    /// Every NAME=UNIT pattern must match a channel, so that a typo is not ignored.
+    fn check_used(&self, names: &[&str]) -> anyhow::Result<()> {
+        if let UnitMap::ByName(pairs) = self {
+            for (p, _) in pairs {
+                if !names.iter().any(|n| pattern_matches(p, n)) {
+                    bail!(
+                        "--unit {p}=...: no channel matches '{p}' (there are: {})",
+                        names.join(", ")
+                    );
+                }
+            }
+        }
+        Ok(())
+    }
+}
 
 fn parse_kind(s: &str) -> Result<DataKind, String> {
     match s.trim().to_ascii_lowercase().as_str() {
@@ -130,13 +199,46 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     {
         bail!("--rate {r} Hz must be a positive number");
     }
-    let table = match read_table(&args.input, args.rate) {
+    let columns = args.columns.as_deref();
+    let mut table = match read_table_columns(&args.input, args.rate, columns) {
         Ok(t) => t,
         // not plain text or a headed CSV: one of the log formats mimu-io reads
-        Err(e) if is_other_format(&e) => read_log(&args.input, args.rate)
-            .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?,
+        Err(e) if is_other_format(&e) => {
+            let t = read_log(&args.input, args.rate)
+                .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?;
+            match columns {
+                Some(names) => t.select(&args.input, names)?,
+                None => t,
+            }
+        }
         Err(e) => return Err(e.into()),
     };
+    if columns.is_none() && table.channels.len() > 1 {
+        // a sample counter (n_samples, index, ...) is not a measurement
+        let (counters, measured): (Vec<_>, Vec<_>) =
+            table.channels.into_iter().partition(|c| c.counts_samples());
+        if measured.is_empty() {
+            bail!(
+                "{}: every column counts samples (0, 1, 2, ...): nothing to analyse",
+                args.input.display()
+            );
+        }
+        for c in &counters {
+            eprintln!(
+                "note: {}: column '{}' counts samples ({}, {}, {}, ...), so it is not analysed; --columns chooses the columns",
+                args.input.display(),
+                c.name,
+                c.samples[0],
+                c.samples[1],
+                c.samples[2]
+            );
+        }
+        table.channels = measured;
+    }
+    if let Some(map) = &args.unit {
+        let names: Vec<&str> = table.channels.iter().map(|c| c.name.as_str()).collect();
+        map.check_used(&names)?;
+    }
     let rate_hz = table.rate_hz;
     let mut names = Vec::new();
     let mut phases = Vec::new();
@@ -146,10 +248,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         } else {
             "deg"
         };
+        let given = args.unit.as_ref().and_then(|m| m.unit_for(&ch.name));
+        if let (Some(header), Some(UnitMap::ByName(_)), Some(given)) = (&ch.unit, &args.unit, given)
+            && header != given
+        {
+            bail!(
+                "{}: column '{}' is in {header} by its header, but --unit says {given}",
+                args.input.display(),
+                ch.name
+            );
+        }
         let unit = ch
             .unit
             .clone()
-            .or_else(|| args.unit.clone())
+            .or_else(|| given.map(str::to_string))
             .unwrap_or_else(|| default_unit.to_string());
         let samples = ch.samples.len();
         let phase = Phase::new(ch.samples, args.data, rate_hz)
@@ -564,8 +676,9 @@ fn kalibr_yaml(results: &[ChannelResult], rate_hz: f64, input: &Path) -> anyhow:
         };
         let Some(n) = f.arw.value else {
             bail!(
-                "channel '{}': no angle/velocity random walk, cannot write Kalibr noise density",
-                r.name
+                "channel '{}': no angle/velocity random walk ({}), cannot write the Kalibr noise density; a Kalibr model needs a static log, and --columns leaves a channel out",
+                r.name,
+                f.arw.reason.as_deref().unwrap_or("the fit gives none")
             );
         };
         list.push((r.name.clone(), n * k, f.rrw.value.map(|v| v * k)));
