@@ -69,6 +69,9 @@ impl Table {
 
 /// Relative disagreement between `--rate` and the `t` column above which the read fails.
 pub const RATE_TOLERANCE: f64 = 0.01;
+/// A `t` step longer than this many mean sample periods is a gap, and the read fails (with
+/// `--rate`, each step is held to 0.5 to 1.5 periods as it is read).
+pub const MAX_STEP_PERIODS: f64 = 1.5;
 
 fn err(path: &Path, line: u64, reason: impl Into<String>) -> AllanError {
     AllanError::Input {
@@ -173,6 +176,8 @@ pub fn read_table_columns(
     // t column statistics
     let (mut t_first, mut t_prev, mut t_count) = (0.0f64, 0.0f64, 0u64);
     let mut t_first_line = 0u64;
+    // the longest t step and the line it ends on: a gap, checked against the mean rate at the end
+    let (mut t_step_max, mut t_step_line) = (0.0f64, 0u64);
     while !eof {
         let have = chunk.len();
         chunk.resize(have + CHUNK, 0);
@@ -295,6 +300,10 @@ pub fn read_table_columns(
                             }
                         }
                     }
+                    if t_count > 0 && v - t_prev > t_step_max {
+                        t_step_max = v - t_prev;
+                        t_step_line = line_no;
+                    }
                     t_prev = v;
                     t_count += 1;
                 } else {
@@ -331,7 +340,19 @@ pub fn read_table_columns(
             r
         }
         (Some(r), None) => r,
-        (None, Some(t)) => t,
+        (None, Some(t)) => {
+            if t_step_max * t > MAX_STEP_PERIODS {
+                return Err(err(
+                    path,
+                    t_step_line,
+                    format!(
+                        "a t step of {t_step_max} s is {:.1} sample periods at the mean rate {t:.6} Hz: a gap (Allan deviations need a continuous log)",
+                        t_step_max * t
+                    ),
+                ));
+            }
+            t
+        }
         (None, None) => {
             return Err(err(
                 path,

@@ -384,3 +384,93 @@ fn units_by_column_name_reach_every_channel() {
     let o = mimu(&[f, "--rate", "100", "--unit", "gyr_x=,acc_x=g"]);
     assert!(!o.status.success() && stderr(&o).contains("is not NAME=UNIT"));
 }
+
+/// A ROS-style per-IMU CSV (t in ns, rad/s, m/s^2) at about 100 Hz with jittered stamps; rows
+/// `gap_after` (if any) is followed by a 0.1 s gap.
+fn ros_csv(path: &PathBuf, n: usize, gap_after: Option<usize>) -> Vec<f64> {
+    let gx = noise(n, 21);
+    let jitter = noise(n, 22);
+    let mut s = String::from("t,gx,gy,gz,ax,ay,az\n");
+    let mut t: i64 = 1_713_722_594_469_036_102;
+    for i in 0..n {
+        s += &format!("{t},{},0.5,-0.25,0.1,0.2,9.8\n", gx[i]);
+        // 10 ms +- 1 ms of jitter
+        t += 10_000_000 + (jitter[i] * 1e7) as i64;
+        if Some(i) == gap_after {
+            t += 100_000_000;
+        }
+    }
+    std::fs::write(path, s).unwrap();
+    gx
+}
+
+#[test]
+fn stamped_ros_csv_is_read_sample_by_sample_and_gaps_are_named() {
+    let d = tmp("ros");
+    let f = d.join("imu1.csv");
+    let n = 6_000;
+    let gx = ros_csv(&f, n, None);
+    let o = mimu(&[f.to_str().unwrap(), "--taus", "0.01,0.1", "--json", "-"]);
+    ok(&o);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ch = &doc["channels"][0];
+    assert_eq!(ch["name"], "gx");
+    assert_eq!(ch["unit"], "rad/s");
+    assert_eq!(doc["channels"][3]["unit"], "m/s^2");
+    // every sample, none interpolated: OADEV at m = 1 is that of the rows themselves
+    assert_eq!(ch["samples"], n);
+    assert!((ch["rate_hz"].as_f64().unwrap() - 100.0).abs() < 0.1);
+    let p = &ch["deviations"]["oadev"][0];
+    assert_eq!(p["m"], 1);
+    let want =
+        (gx.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / (2.0 * (n - 1) as f64)).sqrt();
+    let got = p["dev"].as_f64().unwrap();
+    assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
+    // a gap: an error naming it, or the longest stretch with a note
+    let g = d.join("gap.csv");
+    ros_csv(&g, n, Some(3_999));
+    let o = mimu(&[g.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("1 gap(s)") && e.contains("after sample 4000") && e.contains("--on-gap longest"),
+        "{e}"
+    );
+    let o = mimu(&[g.to_str().unwrap(), "--on-gap", "longest", "--json", "-"]);
+    ok(&o);
+    assert!(
+        stderr(&o).contains("samples 1..4000 (4000 samples"),
+        "{}",
+        stderr(&o)
+    );
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["channels"][0]["samples"], 4_000);
+    // --rate must agree with the stamps
+    let o = mimu(&[f.to_str().unwrap(), "--rate", "200"]);
+    assert!(
+        stderr(&o).contains("contradicts the time stamps"),
+        "{}",
+        stderr(&o)
+    );
+}
+
+#[test]
+fn a_gap_in_a_seconds_t_column_is_an_error_without_rate_too() {
+    let d = tmp("tgap");
+    let f = d.join("log.csv");
+    let mut s = String::from("t,gx\n");
+    for i in 0..500 {
+        let t = if i < 300 {
+            i as f64 * 0.01
+        } else {
+            i as f64 * 0.01 + 0.05
+        };
+        s += &format!("{t},{}\n", (i % 7) as f64 * 0.1);
+    }
+    std::fs::write(&f, s).unwrap();
+    let o = mimu(&[f.to_str().unwrap()]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    // row 300 is line 302
+    assert!(e.contains("log.csv:302") && e.contains("a gap"), "{e}");
+}

@@ -14,6 +14,10 @@ use serde_json::{Value, json};
 
 use crate::plot::allan::{AllanSeries, plot_allan};
 
+mod logs;
+pub use logs::OnGap;
+use logs::{is_other_format, nanosecond_stamped, read_log, read_stream};
+
 /// Arguments of `mimu allan`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -49,6 +53,10 @@ pub struct Args {
     /// prefix: `gyr_*=deg/s,acc_*=m/s^2`.
     #[arg(long, value_parser = parse_units)]
     pub unit: Option<UnitMap>,
+    /// A gap in a log with time stamps (ROS-style or EuRoC CSV: an interval over 2.5 median
+    /// intervals): `error`, or analyse the `longest` stretch without one.
+    #[arg(long, value_enum, default_value = "error")]
+    pub on_gap: OnGap,
     /// Write the results as JSON to PATH (`-` for stdout, which then replaces the table).
     #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
@@ -200,18 +208,25 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bail!("--rate {r} Hz must be a positive number");
     }
     let columns = args.columns.as_deref();
-    let mut table = match read_table_columns(&args.input, args.rate, columns) {
-        Ok(t) => t,
-        // not plain text or a headed CSV: one of the log formats mimu-io reads
-        Err(e) if is_other_format(&e) => {
-            let t = read_log(&args.input, args.rate)
-                .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?;
-            match columns {
-                Some(names) => t.select(&args.input, names)?,
-                None => t,
-            }
+    let select = |t: mimu_allan::input::Table| -> anyhow::Result<mimu_allan::input::Table> {
+        Ok(match columns {
+            Some(names) => t.select(&args.input, names)?,
+            None => t,
+        })
+    };
+    let mut table = if nanosecond_stamped(&args.input) {
+        // a ROS-style or EuRoC per-IMU CSV: t in ns, rad/s and m/s^2
+        select(read_stream(&args.input, args.rate, args.on_gap)?)?
+    } else {
+        match read_table_columns(&args.input, args.rate, columns) {
+            Ok(t) => t,
+            // not plain text or a headed CSV: one of the log formats mimu-io reads
+            Err(e) if is_other_format(&e) => select(
+                read_log(&args.input, args.rate)
+                    .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?,
+            )?,
+            Err(e) => return Err(e.into()),
         }
-        Err(e) => return Err(e.into()),
     };
     if columns.is_none() && table.channels.len() > 1 {
         // a sample counter (n_samples, index, ...) is not a measurement
@@ -352,87 +367,6 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn is_other_format(e: &mimu_allan::AllanError) -> bool {
-    matches!(e, mimu_allan::AllanError::Input { reason, .. }
-        if reason.contains("not UTF-8") || reason.contains("needs a header row"))
-}
-
-/// Reads any log format of mimu-io (binary mimu log, MCAP, EuRoC, OpenShoe, ...) into one
-/// channel per IMU axis: `imu0_gx` .. and `imu0_ax` .. when there are accelerometers. A log with
-/// gaps beyond the reader's gap bound is refused: Allan deviations need a continuous record.
-fn read_log(path: &Path, rate_hz: Option<f64>) -> anyhow::Result<mimu_allan::input::Table> {
-    let options = mimu_io::ReadOptions {
-        rate_hz,
-        ..Default::default()
-    };
-    let mut reader = mimu_io::open_log(&[path.to_path_buf()], &options)?;
-    let meta = reader.meta().clone();
-    let mut frame = mimu_io::Frame::for_meta(&meta);
-    let n_imu = meta.imu_count;
-    let accel = meta.accel_unit;
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); n_imu * if accel.is_some() { 6 } else { 3 }];
-    let (mut t_first, mut t_last, mut count) = (0.0, 0.0, 0u64);
-    while reader.next_frame(&mut frame)? {
-        if let Some(i) = frame.valid.iter().position(|v| !v) {
-            bail!(
-                "{}: IMU {} has a gap at t = {} s: Allan deviations need a continuous log",
-                path.display(),
-                meta.imu_names
-                    .get(i)
-                    .cloned()
-                    .unwrap_or_else(|| i.to_string()),
-                frame.t_s
-            );
-        }
-        for i in 0..n_imu {
-            for a in 0..3 {
-                cols[i * 3 + a].push(frame.gyro[i][a]);
-                if accel.is_some() {
-                    cols[n_imu * 3 + i * 3 + a].push(frame.accel[i][a]);
-                }
-            }
-        }
-        if count == 0 {
-            t_first = frame.t_s;
-        }
-        t_last = frame.t_s;
-        count += 1;
-    }
-    let rate = match (rate_hz, meta.nominal_rate_hz) {
-        (Some(r), _) => r,
-        (None, Some(r)) => r,
-        (None, None) if count >= 2 && t_last > t_first => (count - 1) as f64 / (t_last - t_first),
-        _ => bail!("{}: the log states no rate: give --rate HZ", path.display()),
-    };
-    let mut channels = Vec::new();
-    for (k, samples) in cols.into_iter().enumerate() {
-        let (i, a, is_acc) = if k < n_imu * 3 {
-            (k / 3, k % 3, false)
-        } else {
-            ((k - n_imu * 3) / 3, k % 3, true)
-        };
-        let imu = meta
-            .imu_names
-            .get(i)
-            .cloned()
-            .unwrap_or_else(|| format!("imu{i}"));
-        let axis = ["x", "y", "z"][a];
-        let (name, unit) = match (is_acc, accel) {
-            (true, Some(u)) => (format!("{imu}_a{axis}"), u.to_string()),
-            _ => (format!("{imu}_g{axis}"), meta.gyro_unit.to_string()),
-        };
-        channels.push(mimu_allan::input::Channel {
-            name,
-            unit: Some(unit),
-            samples,
-        });
-    }
-    Ok(mimu_allan::input::Table {
-        channels,
-        rate_hz: rate,
-    })
 }
 
 fn file_name(p: &Path) -> String {
