@@ -46,25 +46,34 @@ pub struct Table {
     pub rate_hz: f64,
 }
 
-impl Table {
-    /// Keeps the channels named in `names`, in that order; a name no channel has is an error
-    /// that lists the channels there are.
-    pub fn select(mut self, path: &Path, names: &[String]) -> Result<Table, AllanError> {
-        let mut picked = Vec::with_capacity(names.len());
-        for name in names {
-            let Some(k) = self.channels.iter().position(|c| &c.name == name) else {
-                let have: Vec<&str> = self.channels.iter().map(|c| c.name.as_str()).collect();
-                return Err(err(
-                    path,
-                    0,
-                    format!("no channel '{name}' (there are: {})", have.join(", ")),
-                ));
-            };
-            picked.push(self.channels.swap_remove(k));
-        }
-        self.channels = picked;
-        Ok(self)
+/// The items named in `names`, in that order; a name no item has is an error message that
+/// lists the names there are (`"no channel 'gz' (there are: gx, gy)"`).
+///
+/// ```
+/// let v = vec![("gx", 1), ("gy", 2), ("gz", 3)];
+/// let names = ["gz".to_string(), "gx".to_string()];
+/// let p = mimu_allan::input::pick_named(v.clone(), &names, |e| e.0).unwrap();
+/// assert_eq!(p, vec![("gz", 3), ("gx", 1)]);
+/// let e = mimu_allan::input::pick_named(v, &["ax".to_string()], |e| e.0).unwrap_err();
+/// assert_eq!(e, "no channel 'ax' (there are: gx, gy, gz)");
+/// ```
+pub fn pick_named<T>(
+    mut items: Vec<T>,
+    names: &[String],
+    name_of: impl Fn(&T) -> &str,
+) -> Result<Vec<T>, String> {
+    let mut picked = Vec::with_capacity(names.len());
+    for name in names {
+        let Some(k) = items.iter().position(|c| name_of(c) == name) else {
+            let have: Vec<&str> = items.iter().map(&name_of).collect();
+            return Err(format!(
+                "no channel '{name}' (there are: {})",
+                have.join(", ")
+            ));
+        };
+        picked.push(items.remove(k));
     }
+    Ok(picked)
 }
 
 /// Relative disagreement between `--rate` and the `t` column above which the read fails.
@@ -383,12 +392,12 @@ pub fn read_table_columns(
     if channels.is_empty() {
         return Err(err(path, 0, "no channel columns besides t"));
     }
-    let table = Table {
+    let channels = match columns {
+        Some(names) => pick_named(channels, names, |c| &c.name).map_err(|e| err(path, 0, e))?,
+        None => channels,
+    };
+    Ok(Table {
         channels,
         rate_hz: rate,
-    };
-    match columns {
-        Some(names) => table.select(path, names),
-        None => Ok(table),
-    }
+    })
 }

@@ -2,7 +2,7 @@
 //! behaviour (file and line for bad cells, dropped taus with the reason, a rate that contradicts
 //! the `t` column, constant signals giving 0).
 mod common;
-use common::{ok, stderr, tmp};
+use common::{McapTopic, ok, stderr, tmp, write_imu_mcap};
 
 use std::path::PathBuf;
 use std::process::Output;
@@ -473,4 +473,63 @@ fn a_gap_in_a_seconds_t_column_is_an_error_without_rate_too() {
     let e = stderr(&o);
     // row 300 is line 302
     assert!(e.contains("log.csv:302") && e.contains("a gap"), "{e}");
+}
+
+#[test]
+fn mcap_topics_are_analysed_each_at_its_own_rate_without_resampling() {
+    let d = tmp("mcap");
+    let f = d.join("imus.mcap");
+    let gyro = |n: usize, seed: u64| -> Vec<[f64; 3]> {
+        let (a, b, c) = (noise(n, seed), noise(n, seed + 1), noise(n, seed + 2));
+        (0..n).map(|k| [a[k], b[k], c[k]]).collect()
+    };
+    let a = gyro(3_000, 31);
+    write_imu_mcap(
+        &f,
+        &[
+            McapTopic {
+                topic: "/imu_a",
+                first_ns: 5_000_000_000,
+                period_ns: 10_000_000,
+                gyro: a.clone(),
+            },
+            McapTopic {
+                topic: "/imu_b",
+                first_ns: 5_002_000_000,
+                period_ns: 5_000_000,
+                gyro: gyro(5_000, 41),
+            },
+        ],
+    );
+    let o = mimu(&[f.to_str().unwrap(), "--taus", "0.01,0.1", "--json", "-"]);
+    ok(&o);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ch = doc["channels"].as_array().unwrap();
+    assert_eq!(ch.len(), 12);
+    assert_eq!(ch[0]["name"], "imu_a_gx");
+    assert_eq!(ch[6]["name"], "imu_b_gx");
+    assert_eq!(ch[0]["unit"], "rad/s");
+    assert_eq!(ch[0]["samples"], 3_000);
+    assert_eq!(ch[6]["samples"], 5_000);
+    assert!((ch[0]["rate_hz"].as_f64().unwrap() - 100.0).abs() < 1e-6);
+    assert!((ch[6]["rate_hz"].as_f64().unwrap() - 200.0).abs() < 1e-6);
+    // imu_a's gx as written: OADEV at m = 1 from the messages themselves
+    let gx: Vec<f64> = a.iter().map(|g| g[0]).collect();
+    let want = (gx.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>()
+        / (2.0 * (gx.len() - 1) as f64))
+        .sqrt();
+    let got = ch[0]["deviations"]["oadev"][0]["dev"].as_f64().unwrap();
+    assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
+    // --columns picks across topics
+    let o = mimu(&[
+        f.to_str().unwrap(),
+        "--columns",
+        "imu_b_gz,imu_a_gx",
+        "--json",
+        "-",
+    ]);
+    ok(&o);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(doc["channels"][0]["name"], "imu_b_gz");
+    assert_eq!(doc["channels"][1]["name"], "imu_a_gx");
 }

@@ -1,13 +1,11 @@
 //! `mimu convert` from every binary and per-IMU format to the array CSV: values, resampling
 //! counts, damaged and truncated binary logs (exit 0 with the offset of the damaged tail).
 mod common;
-use common::{mimu, ok, tmp};
+use common::{McapTopic, mimu, ok, tmp, write_imu_mcap};
 
-use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::Output;
 
-use mimu_io::mcap_imu::encode_imu;
 use mimu_io::openshoe::encode_packet;
 
 /// Runs `mimu convert <log> -o <out>`.
@@ -114,40 +112,17 @@ fn converts_the_firmware_log_and_warns_about_its_truncated_tail() {
 fn converts_a_ros2_mcap_with_one_imu_topic_per_sensor() {
     let dir = tmp("mcap");
     let path = dir.join("imus.mcap");
-    {
-        let file = std::io::BufWriter::new(std::fs::File::create(&path).unwrap());
-        let mut w = mcap::WriteOptions::new()
-            .compression(None)
-            .create(file)
-            .unwrap();
-        let schema = w.add_schema("sensor_msgs/msg/Imu", "ros2msg", b"").unwrap();
-        let a = w
-            .add_channel(schema, "/imu_a", "cdr", &BTreeMap::new())
-            .unwrap();
-        let b = w
-            .add_channel(schema, "/imu_b", "cdr", &BTreeMap::new())
-            .unwrap();
-        for k in 0..200u32 {
-            for (ch, offset_ns, value) in [(a, 0u32, 1.0), (b, 3_000_000u32, 2.0)] {
-                let ns = k * 10_000_000 + offset_ns;
-                let data = encode_imu(
-                    100 + (ns / 1_000_000_000) as i32,
-                    ns % 1_000_000_000,
-                    "imu",
-                    [value, k as f64, 0.0],
-                    [0.0, 0.0, 9.81],
-                );
-                let header = mcap::records::MessageHeader {
-                    channel_id: ch,
-                    sequence: k,
-                    log_time: u64::from(ns),
-                    publish_time: u64::from(ns),
-                };
-                w.write_to_known_channel(&header, &data).unwrap();
-            }
-        }
-        w.finish().unwrap();
-    }
+    // 200 messages each; /imu_b 3 ms behind /imu_a; stamps from 100 s
+    let topic = |name, offset_ns: u64, value| McapTopic {
+        topic: name,
+        first_ns: 100_000_000_000 + offset_ns,
+        period_ns: 10_000_000,
+        gyro: (0..200).map(|k| [value, k as f64, 0.0]).collect(),
+    };
+    write_imu_mcap(
+        &path,
+        &[topic("/imu_a", 0, 1.0), topic("/imu_b", 3_000_000, 2.0)],
+    );
     let out = dir.join("out.csv");
     let o = convert(&path, &out);
     let err = String::from_utf8_lossy(&o.stderr);

@@ -84,3 +84,55 @@ pub fn calibrate_robot(data: &Path, calib: &Path) -> Output {
     );
     mimu(&args.iter().map(String::as_str).collect::<Vec<_>>())
 }
+
+/// One IMU topic of [`write_imu_mcap`]: topic name, first stamp and period [ns], and the gyro
+/// value of each message (the accelerometer reads [0, 0, 9.81]).
+pub struct McapTopic<'a> {
+    pub topic: &'a str,
+    pub first_ns: u64,
+    pub period_ns: u64,
+    pub gyro: Vec<[f64; 3]>,
+}
+
+/// Writes a ROS 2 MCAP with one `sensor_msgs/msg/Imu` topic per entry, messages interleaved in
+/// time order as a recorder writes them.
+pub fn write_imu_mcap(path: &Path, topics: &[McapTopic]) {
+    let file = std::io::BufWriter::new(std::fs::File::create(path).unwrap());
+    let mut w = mcap::WriteOptions::new()
+        .compression(None)
+        .create(file)
+        .unwrap();
+    let schema = w.add_schema("sensor_msgs/msg/Imu", "ros2msg", b"").unwrap();
+    let ids: Vec<u16> = topics
+        .iter()
+        .map(|t| {
+            w.add_channel(schema, t.topic, "cdr", &std::collections::BTreeMap::new())
+                .unwrap()
+        })
+        .collect();
+    let mut messages: Vec<(u64, usize, usize)> = topics
+        .iter()
+        .enumerate()
+        .flat_map(|(i, t)| {
+            (0..t.gyro.len()).map(move |k| (t.first_ns + k as u64 * t.period_ns, i, k))
+        })
+        .collect();
+    messages.sort();
+    for (ns, i, k) in messages {
+        let data = mimu_io::mcap_imu::encode_imu(
+            (ns / 1_000_000_000) as i32,
+            (ns % 1_000_000_000) as u32,
+            "imu",
+            topics[i].gyro[k],
+            [0.0, 0.0, 9.81],
+        );
+        let header = mcap::records::MessageHeader {
+            channel_id: ids[i],
+            sequence: k as u32,
+            log_time: ns,
+            publish_time: ns,
+        };
+        w.write_to_known_channel(&header, &data).unwrap();
+    }
+    w.finish().unwrap();
+}

@@ -22,8 +22,8 @@ pub enum OnGap {
     Longest,
 }
 
-/// Reads a single-IMU CSV with nanosecond stamps (ROS-style `t,gx,gy,gz[,ax,ay,az]` or EuRoC,
-/// rad/s and m/s^2) sample by sample, as they are: putting them on a grid would interpolate,
+/// Reads one single-IMU stream with nanosecond stamps (a ROS-style `t,gx,gy,gz[,ax,ay,az]` or
+/// EuRoC CSV, or an MCAP IMU topic; rad/s and m/s^2) sample by sample, as they are: putting them on a grid would interpolate,
 /// and interpolation lowers white noise, so the ARW would read low.
 ///
 /// A gap is an interval over 2.5 median intervals: an error, or with [`OnGap::Longest`] the
@@ -32,10 +32,16 @@ pub enum OnGap {
 /// intervals (likely missed samples) are counted in a note.
 pub(super) fn read_stream(
     path: &Path,
+    prefix: Option<&str>,
+    mut stream: Box<dyn SampleStream>,
     rate_hz: Option<f64>,
     on_gap: OnGap,
 ) -> anyhow::Result<Table> {
-    let mut stream = PerImuCsv::open(path)?;
+    let path_owned = match prefix {
+        Some(p) => std::path::PathBuf::from(format!("{} ({p})", path.display())),
+        None => path.to_path_buf(),
+    };
+    let path = path_owned.as_path();
     let accel = stream.has_accel();
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); if accel { 6 } else { 3 }];
     let mut stamps: Vec<i64> = Vec::new();
@@ -143,7 +149,10 @@ pub(super) fn read_stream(
             samples.truncate(hi);
             samples.drain(..lo);
             Channel {
-                name: names[k].to_string(),
+                name: match prefix {
+                    Some(p) => format!("{p}_{}", names[k]),
+                    None => names[k].to_string(),
+                },
                 unit: Some(if k < 3 { "rad/s" } else { "m/s^2" }.to_string()),
                 samples,
             }
@@ -155,10 +164,35 @@ pub(super) fn read_stream(
     })
 }
 
+/// The single-IMU streams of a log with nanosecond stamps, each with the channel-name prefix it
+/// gets (none when there is one stream): a ROS-style or EuRoC per-IMU CSV (see
+/// [`nanosecond_stamped`]), or every IMU topic of an MCAP file. `None` for any other input.
+pub(super) fn stamped_streams(
+    path: &Path,
+) -> anyhow::Result<Option<Vec<(Option<String>, Box<dyn SampleStream>)>>> {
+    if nanosecond_stamped(path) {
+        return Ok(Some(vec![(None, Box::new(PerImuCsv::open(path)?))]));
+    }
+    if !matches!(mimu_io::detect(path), Ok(mimu_io::Format::Mcap)) {
+        return Ok(None);
+    }
+    let streams = mimu_io::mcap_imu::open_topics(path)?;
+    let one = streams.len() == 1;
+    Ok(Some(
+        streams
+            .into_iter()
+            .map(|s| {
+                let prefix = (!one).then(|| s.name().trim_matches('/').replace('/', "_"));
+                (prefix, s)
+            })
+            .collect(),
+    ))
+}
+
 /// True for a per-IMU CSV in mimu-io's ROS or EuRoC layout (`t,gx,gy,gz[,ax,ay,az]`) whose
 /// first stamp is a whole number of nanoseconds (no `.` or exponent). The same header with `t`
 /// in seconds is this command's own CSV.
-pub(super) fn nanosecond_stamped(path: &Path) -> bool {
+fn nanosecond_stamped(path: &Path) -> bool {
     use std::io::BufRead as _;
     if !matches!(
         mimu_io::detect(path),

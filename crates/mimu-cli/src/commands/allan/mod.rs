@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use mimu_allan::fit::{self, NoiseTerms, Term, TermUnits};
-use mimu_allan::input::read_table_columns;
+use mimu_allan::input::{Channel, pick_named, read_table_columns};
 use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many};
 use serde_json::{Value, json};
 
@@ -16,15 +16,16 @@ use crate::plot::allan::{AllanSeries, plot_allan};
 
 mod logs;
 pub use logs::OnGap;
-use logs::{is_other_format, nanosecond_stamped, read_log, read_stream};
+use logs::{is_other_format, read_log, read_stream, stamped_streams};
 
 /// Arguments of `mimu allan`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// Plain text with one number per line (needs --rate), or a CSV with a header: column `t`
     /// (seconds) gives the rate, every other column is a channel (`gx[deg/s]` names its unit).
-    /// Other logs (mimu binary, MCAP, EuRoC, OpenShoe, ...) are read by mimu-io, one channel
-    /// per IMU axis.
+    /// Logs with nanosecond stamps (ROS-style `t,gx,..` or EuRoC per-IMU CSV, ROS 2 MCAP, one
+    /// stream per IMU topic) are read sample by sample, each stream at the mean rate of its
+    /// stamps; the mimu binary log and OpenShoe packets through mimu-io. One channel per axis.
     pub input: PathBuf,
     /// What the samples are: `rate` (angular rate, fractional frequency; `freq` is the same)
     /// or `phase` (angle, time error).
@@ -208,37 +209,44 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bail!("--rate {r} Hz must be a positive number");
     }
     let columns = args.columns.as_deref();
-    let select = |t: mimu_allan::input::Table| -> anyhow::Result<mimu_allan::input::Table> {
-        Ok(match columns {
-            Some(names) => t.select(&args.input, names)?,
-            None => t,
-        })
-    };
-    let mut table = if nanosecond_stamped(&args.input) {
-        // a ROS-style or EuRoC per-IMU CSV: t in ns, rad/s and m/s^2
-        select(read_stream(&args.input, args.rate, args.on_gap)?)?
-    } else {
-        match read_table_columns(&args.input, args.rate, columns) {
+    let tables = match stamped_streams(&args.input)? {
+        // single-IMU streams with ns stamps, each at its own rate
+        Some(streams) => streams
+            .into_iter()
+            .map(|(prefix, s)| {
+                read_stream(&args.input, prefix.as_deref(), s, args.rate, args.on_gap)
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?,
+        None => vec![match read_table_columns(&args.input, args.rate, columns) {
             Ok(t) => t,
             // not plain text or a headed CSV: one of the log formats mimu-io reads
-            Err(e) if is_other_format(&e) => select(
-                read_log(&args.input, args.rate)
-                    .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?,
-            )?,
+            Err(e) if is_other_format(&e) => read_log(&args.input, args.rate)
+                .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?,
             Err(e) => return Err(e.into()),
-        }
+        }],
     };
-    if columns.is_none() && table.channels.len() > 1 {
+    let kalibr_rate_hz = tables[0].rate_hz;
+    let mut channels: Vec<(Channel, f64)> = tables
+        .into_iter()
+        .flat_map(|t| {
+            let r = t.rate_hz;
+            t.channels.into_iter().map(move |c| (c, r))
+        })
+        .collect();
+    if let Some(names) = columns {
+        channels = pick_named(channels, names, |(c, _)| &c.name)
+            .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
+    } else if channels.len() > 1 {
         // a sample counter (n_samples, index, ...) is not a measurement
         let (counters, measured): (Vec<_>, Vec<_>) =
-            table.channels.into_iter().partition(|c| c.counts_samples());
+            channels.into_iter().partition(|(c, _)| c.counts_samples());
         if measured.is_empty() {
             bail!(
                 "{}: every column counts samples (0, 1, 2, ...): nothing to analyse",
                 args.input.display()
             );
         }
-        for c in &counters {
+        for (c, _) in &counters {
             eprintln!(
                 "note: {}: column '{}' counts samples ({}, {}, {}, ...), so it is not analysed; --columns chooses the columns",
                 args.input.display(),
@@ -248,16 +256,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 c.samples[2]
             );
         }
-        table.channels = measured;
+        channels = measured;
     }
     if let Some(map) = &args.unit {
-        let names: Vec<&str> = table.channels.iter().map(|c| c.name.as_str()).collect();
+        let names: Vec<&str> = channels.iter().map(|(c, _)| c.name.as_str()).collect();
         map.check_used(&names)?;
     }
-    let rate_hz = table.rate_hz;
     let mut names = Vec::new();
     let mut phases = Vec::new();
-    for ch in table.channels {
+    for (ch, rate_hz) in channels {
         let default_unit = if args.data == DataKind::Rate {
             "deg/s"
         } else {
@@ -363,7 +370,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         plot_allan(path, &title, args.ci, &series)?;
     }
     if let Some(path) = &args.kalibr {
-        let text = kalibr_yaml(&results, rate_hz, &args.input)?;
+        let text = kalibr_yaml(&results, kalibr_rate_hz, &args.input)?;
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
