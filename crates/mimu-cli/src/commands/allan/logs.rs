@@ -164,12 +164,13 @@ pub(super) fn read_stream(
     })
 }
 
+/// A single-IMU stream and the prefix of its channel names (none when it is the log's only one).
+pub(super) type NamedStream = (Option<String>, Box<dyn SampleStream>);
+
 /// The single-IMU streams of a log with nanosecond stamps, each with the channel-name prefix it
 /// gets (none when there is one stream): a ROS-style or EuRoC per-IMU CSV (see
 /// [`nanosecond_stamped`]), or every IMU topic of an MCAP file. `None` for any other input.
-pub(super) fn stamped_streams(
-    path: &Path,
-) -> anyhow::Result<Option<Vec<(Option<String>, Box<dyn SampleStream>)>>> {
+pub(super) fn stamped_streams(path: &Path) -> anyhow::Result<Option<Vec<NamedStream>>> {
     if nanosecond_stamped(path) {
         return Ok(Some(vec![(None, Box::new(PerImuCsv::open(path)?))]));
     }
