@@ -533,3 +533,38 @@ fn mcap_topics_are_analysed_each_at_its_own_rate_without_resampling() {
     assert_eq!(doc["channels"][0]["name"], "imu_b_gz");
     assert_eq!(doc["channels"][1]["name"], "imu_a_gx");
 }
+
+#[test]
+fn taus_all_on_a_long_log_says_what_it_costs_before_it_starts() {
+    use std::io::BufRead as _;
+    let d = tmp("all");
+    let f = d.join("long.txt");
+    let text: String = noise(700_000, 51)
+        .iter()
+        .map(|v| format!("{v}\n"))
+        .collect();
+    std::fs::write(&f, text).unwrap();
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_mimu"))
+        .args([
+            "allan",
+            f.to_str().unwrap(),
+            "--rate",
+            "100",
+            "--taus",
+            "all",
+        ])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut line = String::new();
+    std::io::BufReader::new(child.stderr.take().unwrap())
+        .read_line(&mut line)
+        .unwrap();
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert!(
+        line.contains("--taus all on 700001 sample(s)") && line.contains("per-decade:K"),
+        "{line}"
+    );
+}

@@ -198,6 +198,10 @@ struct ChannelResult {
     slope: Option<NoiseTerms>,
 }
 
+/// Difference terms above which `--taus all` gets a note on its cost (about 20 s on one core
+/// of the benchmark machine at 0.2 ns per term).
+const ALL_TAUS_NOTE_TERMS: f64 = 1e11;
+
 /// Runs `mimu allan`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if !(args.ci > 0.0 && args.ci < 1.0) {
@@ -296,6 +300,20 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         taus: args.taus.clone(),
         confidence: args.ci,
     };
+    if args.taus == TauGrid::All {
+        // every m up to N/2: about N^2/4 terms per channel and deviation
+        let terms: f64 = phases
+            .iter()
+            .map(|p| (p.len() as f64).powi(2) / 4.0)
+            .sum::<f64>()
+            * opts.deviations.len() as f64;
+        if terms > ALL_TAUS_NOTE_TERMS {
+            eprintln!(
+                "note: --taus all on {} sample(s) per channel is about {terms:.1e} difference terms (N^2/4 per channel and deviation), minutes or more; per-decade:K covers the same range in a fraction of a second",
+                phases.first().map_or(0, |p| p.len())
+            );
+        }
+    }
     let analyses = analyze_many(&phases, &opts);
     drop(phases);
     let mut results = Vec::new();
