@@ -226,9 +226,10 @@ pub(super) fn is_other_format(e: &mimu_allan::AllanError) -> bool {
         if reason.contains("not UTF-8") || reason.contains("needs a header row"))
 }
 
-/// Reads any log format of mimu-io (binary mimu log, MCAP, EuRoC, OpenShoe, ...) into one
-/// channel per IMU axis: `imu0_gx` .. and `imu0_ax` .. when there are accelerometers. A log with
-/// gaps beyond the reader's gap bound is refused: Allan deviations need a continuous record.
+/// Reads the other log formats of mimu-io (the binary mimu log and OpenShoe packets, whose IMUs
+/// share one clock; the stamped streams go through [`read_stream`]) into one channel per IMU
+/// axis: `imu0_gx` .. and `imu0_ax` .. when there are accelerometers. A log with gaps beyond the
+/// reader's gap bound is refused: Allan deviations need a continuous record.
 pub(super) fn read_log(
     path: &Path,
     rate_hz: Option<f64>,
