@@ -568,3 +568,29 @@ fn taus_all_on_a_long_log_says_what_it_costs_before_it_starts() {
         "{line}"
     );
 }
+
+#[test]
+fn euroc_imu_csv_is_a_stamped_stream() {
+    let d = tmp("euroc");
+    let f = d.join("data.csv");
+    let g = noise(2_000, 61);
+    let mut s = String::from(
+        "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n",
+    );
+    for (k, v) in g.iter().enumerate() {
+        s += &format!(
+            "{},{v},0.1,0.2,9.8,0.0,0.1\n",
+            1_403_636_579_758_555_392u64 + k as u64 * 5_000_000
+        );
+    }
+    std::fs::write(&f, s).unwrap();
+    let o = mimu(&[f.to_str().unwrap(), "--taus", "0.005", "--json", "-"]);
+    ok(&o);
+    let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ch = &doc["channels"][0];
+    assert_eq!(ch["name"], "gx");
+    assert_eq!(ch["unit"], "rad/s");
+    assert_eq!(ch["samples"], 2_000);
+    assert!((ch["rate_hz"].as_f64().unwrap() - 200.0).abs() < 1e-6);
+    assert_eq!(doc["channels"][3]["unit"], "m/s^2");
+}
