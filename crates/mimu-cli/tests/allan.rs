@@ -385,6 +385,11 @@ fn units_by_column_name_reach_every_channel() {
     assert!(!o.status.success() && stderr(&o).contains("is not NAME=UNIT"));
 }
 
+/// OADEV at m = 1 of rate samples, directly: sqrt(sum (y[i+1] - y[i])^2 / (2 (N - 1))).
+fn oadev_m1(y: &[f64]) -> f64 {
+    (y.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / (2.0 * (y.len() - 1) as f64)).sqrt()
+}
+
 /// A ROS-style per-IMU CSV (t in ns, rad/s, m/s^2) at about 100 Hz with jittered stamps; rows
 /// `gap_after` (if any) is followed by a 0.1 s gap.
 fn ros_csv(path: &PathBuf, n: usize, gap_after: Option<usize>) -> Vec<f64> {
@@ -422,8 +427,7 @@ fn stamped_ros_csv_is_read_sample_by_sample_and_gaps_are_named() {
     assert!((ch["rate_hz"].as_f64().unwrap() - 100.0).abs() < 0.1);
     let p = &ch["deviations"]["oadev"][0];
     assert_eq!(p["m"], 1);
-    let want =
-        (gx.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>() / (2.0 * (n - 1) as f64)).sqrt();
+    let want = oadev_m1(&gx);
     let got = p["dev"].as_f64().unwrap();
     assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
     // a gap: an error naming it, or the longest stretch with a note
@@ -515,9 +519,7 @@ fn mcap_topics_are_analysed_each_at_its_own_rate_without_resampling() {
     assert!((ch[6]["rate_hz"].as_f64().unwrap() - 200.0).abs() < 1e-6);
     // imu_a's gx as written: OADEV at m = 1 from the messages themselves
     let gx: Vec<f64> = a.iter().map(|g| g[0]).collect();
-    let want = (gx.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum::<f64>()
-        / (2.0 * (gx.len() - 1) as f64))
-        .sqrt();
+    let want = oadev_m1(&gx);
     let got = ch[0]["deviations"]["oadev"][0]["dev"].as_f64().unwrap();
     assert!((got / want - 1.0).abs() < 1e-9, "{got} vs {want}");
     // --columns picks across topics

@@ -168,16 +168,16 @@ pub(super) fn read_stream(
 pub(super) type NamedStream = (Option<String>, Box<dyn SampleStream>);
 
 /// The single-IMU streams of a log with nanosecond stamps, each with the channel-name prefix it
-/// gets (none when there is one stream): a ROS-style or EuRoC per-IMU CSV (see
-/// [`nanosecond_stamped`]), or every IMU topic of an MCAP file. `None` for any other input.
+/// gets (none when there is one stream): a ROS-style or EuRoC per-IMU CSV stamped in ns (see
+/// [`first_stamp_is_whole`]), or every IMU topic of an MCAP file. `None` for any other input.
 pub(super) fn stamped_streams(path: &Path) -> anyhow::Result<Option<Vec<NamedStream>>> {
-    if nanosecond_stamped(path) {
-        return Ok(Some(vec![(None, Box::new(PerImuCsv::open(path)?))]));
-    }
-    if !matches!(mimu_io::detect(path), Ok(mimu_io::Format::Mcap)) {
-        return Ok(None);
-    }
-    let streams = mimu_io::mcap_imu::open_topics(path)?;
+    let streams: Vec<Box<dyn SampleStream>> = match mimu_io::detect(path) {
+        Ok(mimu_io::Format::RosCsv | mimu_io::Format::Euroc) if first_stamp_is_whole(path) => {
+            vec![Box::new(PerImuCsv::open(path)?)]
+        }
+        Ok(mimu_io::Format::Mcap) => mimu_io::mcap_imu::open_topics(path)?,
+        _ => return Ok(None),
+    };
     let one = streams.len() == 1;
     Ok(Some(
         streams
@@ -190,23 +190,16 @@ pub(super) fn stamped_streams(path: &Path) -> anyhow::Result<Option<Vec<NamedStr
     ))
 }
 
-/// True for a per-IMU CSV in mimu-io's ROS or EuRoC layout (`t,gx,gy,gz[,ax,ay,az]`) whose
-/// first stamp is a whole number of nanoseconds (no `.` or exponent). The same header with `t`
-/// in seconds is this command's own CSV.
-fn nanosecond_stamped(path: &Path) -> bool {
+/// True when the first data row of a per-IMU CSV in mimu-io's ROS or EuRoC layout
+/// (`t,gx,gy,gz[,ax,ay,az]`) has a whole number of nanoseconds as its stamp (no `.` or
+/// exponent). The same header with `t` in seconds is this command's own CSV.
+fn first_stamp_is_whole(path: &Path) -> bool {
     use std::io::BufRead as _;
-    if !matches!(
-        mimu_io::detect(path),
-        Ok(mimu_io::Format::RosCsv | mimu_io::Format::Euroc)
-    ) {
-        return false;
-    }
     let Ok(f) = std::fs::File::open(path) else {
         return false;
     };
-    let mut lines = std::io::BufReader::new(f).lines().map_while(Result::ok);
     let mut header_seen = false;
-    for line in lines.by_ref() {
+    for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
         let l = line.trim();
         if l.is_empty() || (l.starts_with('#') && header_seen) {
             continue;
