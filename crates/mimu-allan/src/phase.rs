@@ -104,8 +104,6 @@ const CHAINS: usize = 4;
 /// integrated from the cache as [`CHAINS`] independent chains, whose start values come from the
 /// segment sums, so that the additions do not wait on each other.
 fn integrate(v: &mut [f64], reference: f64, tau0: f64) -> Result<f64, AllanError> {
-    // an all-ones exponent is inf or NaN
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
     let step = |acc: &mut f64, s: &mut f64| {
         let y = *s;
         *s = *acc;
@@ -123,23 +121,19 @@ fn integrate(v: &mut [f64], reference: f64, tau0: f64) -> Result<f64, AllanError
             for c in c8 {
                 for k in 0..8 {
                     acc[k] += c[k];
-                    bad |= (c[k].to_bits() & EXP == EXP) as u64;
+                    bad |= non_finite(c[k]);
                 }
             }
             for (k, &y) in rest.iter().enumerate() {
                 acc[k] += y;
-                bad |= (y.to_bits() & EXP == EXP) as u64;
+                bad |= non_finite(y);
             }
             let sum =
                 ((acc[0] + acc[4]) + (acc[2] + acc[6])) + ((acc[1] + acc[5]) + (acc[3] + acc[7]));
             total += (sum - reference * part.len() as f64) * tau0;
         }
         if bad != 0 {
-            let i = block.iter().position(|y| !y.is_finite()).unwrap_or(0);
-            return Err(AllanError::NotFinite {
-                index: b * BLOCK + i,
-                value: block[i],
-            });
+            return Err(first_non_finite(block, b * BLOCK));
         }
         if block.len() == BLOCK {
             let [mut a0, mut a1, mut a2, mut a3] = starts;
@@ -176,27 +170,31 @@ fn check_rate(rate_hz: f64) -> Result<(), AllanError> {
 }
 
 fn check_finite(v: &[f64]) -> Result<(), AllanError> {
-    // an all-ones exponent is inf or NaN; the branch-free test over a chunk vectorizes, and
-    // the first bad sample is looked for only in a chunk that has one
+    // the branch-free test over a block vectorizes; the first bad sample is looked for only in
+    // a block that has one
+    for (b, block) in v.chunks(BLOCK).enumerate() {
+        if block.iter().fold(0u64, |bad, &s| bad | non_finite(s)) != 0 {
+            return Err(first_non_finite(block, b * BLOCK));
+        }
+    }
+    Ok(())
+}
+
+/// 1 when `s` is NaN or infinite (an all-ones exponent), else 0: branch-free, so that a pass
+/// over a block vectorizes.
+#[inline(always)]
+fn non_finite(s: f64) -> u64 {
     const EXP: u64 = 0x7ff0_0000_0000_0000;
-    let bad = |c: &[f64]| {
-        c.iter()
-            .fold(0u64, |b, s| b | ((s.to_bits() & EXP == EXP) as u64))
-    };
-    let first_bad_chunk = v.chunks(4096).position(|c| bad(c) != 0);
-    let Some(chunk) = first_bad_chunk else {
-        return Ok(());
-    };
-    match v[chunk * 4096..]
-        .iter()
-        .position(|s| !s.is_finite())
-        .map(|i| i + chunk * 4096)
-    {
-        Some(index) => Err(AllanError::NotFinite {
-            index,
-            value: v[index],
-        }),
-        None => Ok(()),
+    (s.to_bits() & EXP == EXP) as u64
+}
+
+/// The error for the first NaN or infinite sample of `block`, which starts at sample `offset`
+/// (a block known to have one).
+fn first_non_finite(block: &[f64], offset: usize) -> AllanError {
+    let i = block.iter().position(|y| !y.is_finite()).unwrap_or(0);
+    AllanError::NotFinite {
+        index: offset + i,
+        value: block[i],
     }
 }
 
@@ -236,9 +234,13 @@ mod tests {
             for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
                 let mut y = vec![1.0; 4 * BLOCK];
                 y[bad_at] = bad;
-                match Phase::from_rate(y, 100.0) {
+                match Phase::from_rate(y.clone(), 100.0) {
                     Err(AllanError::NotFinite { index, .. }) => assert_eq!(index, bad_at),
                     other => panic!("{bad_at} {bad}: {other:?}"),
+                }
+                match Phase::from_phase(y, 100.0) {
+                    Err(AllanError::NotFinite { index, .. }) => assert_eq!(index, bad_at),
+                    other => panic!("phase {bad_at} {bad}: {other:?}"),
                 }
             }
         }
