@@ -78,6 +78,12 @@ pub fn pick_named<T>(
 
 /// Relative disagreement between `--rate` and the `t` column above which the read fails.
 pub const RATE_TOLERANCE: f64 = 0.01;
+
+/// True when a given rate departs from the one the time stamps give by more than
+/// [`RATE_TOLERANCE`] (relative).
+pub fn rate_contradicts(given_hz: f64, from_stamps_hz: f64) -> bool {
+    ((given_hz - from_stamps_hz) / from_stamps_hz).abs() > RATE_TOLERANCE
+}
 /// A `t` step longer than this many mean sample periods is a gap, and the read fails (with
 /// `--rate`, each step is held to 0.5 to 1.5 periods as it is read).
 pub const MAX_STEP_PERIODS: f64 = 1.5;
@@ -337,7 +343,7 @@ pub fn read_table_columns(
     };
     let rate = match (rate_hz, from_t) {
         (Some(r), Some(t)) => {
-            if ((r - t) / t).abs() > RATE_TOLERANCE {
+            if rate_contradicts(r, t) {
                 return Err(err(
                     path,
                     t_first_line,

@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use anyhow::bail;
-use mimu_allan::input::{Channel, RATE_TOLERANCE, Table};
+use mimu_allan::input::{Channel, Table, rate_contradicts};
 use mimu_io::per_imu::{PerImuCsv, SampleStream};
 
 /// Intervals longer than this many median intervals are gaps (mimu-io's own gap bound for its
@@ -123,7 +123,7 @@ pub(super) fn read_stream(
     }
     let from_stamps = (hi - lo - 1) as f64 / ((stamps[hi - 1] - stamps[lo]) as f64 * 1e-9);
     let rate = match rate_hz {
-        Some(r) if ((r - from_stamps) / from_stamps).abs() > RATE_TOLERANCE => bail!(
+        Some(r) if rate_contradicts(r, from_stamps) => bail!(
             "{}: --rate {r} Hz contradicts the time stamps ({from_stamps:.6} Hz over {} samples)",
             path.display(),
             hi - lo
