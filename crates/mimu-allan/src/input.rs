@@ -84,6 +84,7 @@ pub const RATE_TOLERANCE: f64 = 0.01;
 pub fn rate_contradicts(given_hz: f64, from_stamps_hz: f64) -> bool {
     ((given_hz - from_stamps_hz) / from_stamps_hz).abs() > RATE_TOLERANCE
 }
+
 /// A `t` step longer than this many mean sample periods is a gap, and the read fails (with
 /// `--rate`, each step is held to 0.5 to 1.5 periods as it is read).
 pub const MAX_STEP_PERIODS: f64 = 1.5;

@@ -213,21 +213,31 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bail!("--rate {r} Hz must be a positive number");
     }
     let columns = args.columns.as_deref();
-    let tables = match stamped_streams(&args.input)? {
+    // the CSV reader applies --columns itself (and parses no other column); the log readers
+    // read every channel, so the pick comes after them
+    let (tables, picked) = match stamped_streams(&args.input)? {
         // single-IMU streams with ns stamps, each at its own rate
-        Some(streams) => streams
-            .into_iter()
-            .map(|(prefix, s)| {
-                read_stream(&args.input, prefix.as_deref(), s, args.rate, args.on_gap)
-            })
-            .collect::<anyhow::Result<Vec<_>>>()?,
-        None => vec![match read_table_columns(&args.input, args.rate, columns) {
-            Ok(t) => t,
+        Some(streams) => (
+            streams
+                .into_iter()
+                .map(|(prefix, s)| {
+                    read_stream(&args.input, prefix.as_deref(), s, args.rate, args.on_gap)
+                })
+                .collect::<anyhow::Result<Vec<_>>>()?,
+            false,
+        ),
+        None => match read_table_columns(&args.input, args.rate, columns) {
+            Ok(t) => (vec![t], true),
             // not plain text or a headed CSV: one of the log formats mimu-io reads
-            Err(e) if is_other_format(&e) => read_log(&args.input, args.rate)
-                .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?,
+            Err(e) if is_other_format(&e) => (
+                vec![
+                    read_log(&args.input, args.rate)
+                        .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?,
+                ],
+                false,
+            ),
             Err(e) => return Err(e.into()),
-        }],
+        },
     };
     let kalibr_rate_hz = tables[0].rate_hz;
     let mut channels: Vec<(Channel, f64)> = tables
@@ -238,8 +248,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         })
         .collect();
     if let Some(names) = columns {
-        channels = pick_named(channels, names, |(c, _)| &c.name)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
+        if !picked {
+            channels = pick_named(channels, names, |(c, _)| &c.name)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", args.input.display()))?;
+        }
     } else if channels.len() > 1 {
         // a sample counter (n_samples, index, ...) is not a measurement
         let (counters, measured): (Vec<_>, Vec<_>) =
