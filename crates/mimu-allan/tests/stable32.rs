@@ -1,4 +1,4 @@
-//! Acceptance: every Stable32 / NIST SP 1065 table in ../shared/reference/stable32 for the
+//! Acceptance: every Stable32 / NIST SP 1065 table in tests/data/stable32 for the
 //! deviations mimu implements, from phase input and from the same data as rate input:
 //! values to 5e-5 relative, term counts exact, 68.3 % bounds to 1e-3 where the tables have them.
 use std::path::PathBuf;
@@ -6,7 +6,7 @@ use std::path::PathBuf;
 use mimu_allan::{Deviation, Options, Phase, TauGrid, analyze};
 
 fn reference() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/reference/stable32")
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/stable32")
 }
 
 fn numbers(path: &PathBuf) -> Vec<f64> {

@@ -3,20 +3,15 @@
 mod common;
 use common::{mimu, ok};
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-fn session() -> Option<PathBuf> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data/single-imu-calibration-session");
-    d.exists().then_some(d)
+fn session() -> PathBuf {
+    common::data_dir("single-imu-calibration-session")
 }
 
 #[test]
 fn calibrates_the_static_poses_and_integrates_the_turns_to_about_minus_360_deg() {
-    let Some(dir) = session() else {
-        eprintln!("skipped: ../shared/data/single-imu-calibration-session not present");
-        return;
-    };
+    let dir = session();
     let log = dir.join("example_ferraris_session.csv");
     let list = dir.join("example_ferraris_session_list.json");
     let calib = std::env::temp_dir().join(format!("mimu-ferraris-{}.toml", std::process::id()));
@@ -84,9 +79,7 @@ fn calibrates_the_static_poses_and_integrates_the_turns_to_about_minus_360_deg()
 
 #[test]
 fn a_log_indexed_by_sample_needs_the_rate() {
-    let Some(dir) = session() else {
-        return;
-    };
+    let dir = session();
     let log = dir.join("example_ferraris_session.csv");
     let o = mimu(&["calibrate", log.to_str().unwrap(), "-o", "/dev/null"]);
     assert_eq!(o.status.code(), Some(2));

@@ -153,10 +153,7 @@ fn sine_log_shows_the_lag_of_each_method() {
 
 #[test]
 fn robot_logs_are_scored_while_at_rest() {
-    let Some(d) = robot_data() else {
-        eprintln!("skipped: ../shared/data/multi-imu-5-robot not present");
-        return;
-    };
+    let d = robot_data();
     let dir = tmp("robot");
     let calib = dir.join("robot.toml");
     let imus = robot_imus(&d, "talbot_ugv_run1");

@@ -346,10 +346,7 @@ fn robot_run(dir: &Path, run: &str, calib: &Path, method: &str, out_dir: &Path) 
 
 #[test]
 fn fuses_both_real_robot_runs_close_to_the_authors_virtual_imu() {
-    let Some(dir) = robot_data() else {
-        eprintln!("skipped: ../shared/data/multi-imu-5-robot not present");
-        return;
-    };
+    let dir = robot_data();
     let out = tmp("robot");
     let calib = out.join("talbot-static.toml");
     ok(&calibrate_robot(&dir, &calib));

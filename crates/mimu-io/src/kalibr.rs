@@ -174,18 +174,14 @@ impl KalibrChain {
 mod tests {
     use super::*;
 
-    fn shared_chain() -> std::path::PathBuf {
+    fn repo_chain() -> std::path::PathBuf {
         Path::new(env!("CARGO_MANIFEST_DIR"))
-            .join("../../../shared/data/multi-imu-5-robot/kalibr_imu_chain_000-imu.yaml")
+            .join("../../tests/data/multi-imu-5-robot/kalibr_imu_chain_000-imu.yaml")
     }
 
     #[test]
     fn reads_the_real_chain() {
-        let path = shared_chain();
-        if !path.exists() {
-            eprintln!("skipped: {} not present", path.display());
-            return;
-        }
+        let path = repo_chain();
         let chain = KalibrChain::read(&path).unwrap();
         assert_eq!(chain.imus.len(), 6);
         let imu1 = &chain.imus[1];

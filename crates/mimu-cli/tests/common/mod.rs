@@ -46,10 +46,16 @@ pub fn fuse(log: &Path, calib: &Path, args: &[&str]) -> Output {
     mimu(&[&head[..], args].concat())
 }
 
-/// The real 5-IMU robot logs, `../shared/data/multi-imu-5-robot` from the repo root, if present.
-pub fn robot_data() -> Option<PathBuf> {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/multi-imu-5-robot");
-    d.exists().then_some(d)
+/// The repository's real data sets, `tests/data/` (each with its LICENSE and PROVENANCE).
+pub fn data_dir(set: &str) -> PathBuf {
+    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(set);
+    assert!(d.is_dir(), "{}: the repository's test data is missing", d.display());
+    d
+}
+
+/// The real 5-IMU robot logs, `tests/data/multi-imu-5-robot`.
+pub fn robot_data() -> PathBuf {
+    data_dir("multi-imu-5-robot")
 }
 
 /// The five IMU files of robot run `run` (e.g. `talbot_ugv_run1`).
