@@ -161,7 +161,7 @@ fn kalibr_yaml_in_kalibr_units() {
 fn bad_cells_name_file_and_line() {
     let d = tmp("bad");
     for (text, what) in [
-        ("1.0\n2.0\nabc\n4.0\n", "'abc' is not a number"),
+        ("1.0\n2.0\nabc\n4.0\n", "`abc` is not a number"),
         ("1.0\nNaN\n3.0\n", "not a finite number"),
         ("1.0\n2.0\n3.0\ninf\n", "not a finite number"),
     ] {
@@ -176,7 +176,7 @@ fn bad_cells_name_file_and_line() {
             .unwrap()
             + 1;
         assert!(
-            e.contains(&format!("plain.txt:{line}")) && e.contains(what),
+            e.contains(&format!("plain.txt:line {line}")) && e.contains(what),
             "{e}"
         );
     }
@@ -189,7 +189,10 @@ fn bad_cells_name_file_and_line() {
     let c = d.join("no_t.csv");
     std::fs::write(&c, "n,gx\n0,1.5\n1,1.25\n").unwrap();
     let e = stderr(&mimu(&[c.to_str().unwrap()]));
-    assert!(e.contains("no_t.csv: no t column: give --rate HZ"), "{e}");
+    assert!(
+        e.contains("no_t.csv: no time column: give --rate HZ"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -312,7 +315,7 @@ fn columns_pick_and_order_channels_and_a_sample_counter_is_not_analysed() {
     assert!(!o.status.success());
     let e = stderr(&o);
     assert!(
-        e.contains("session.csv:1: no column 'gyr_q'")
+        e.contains("session.csv:line 1: no column 'gyr_q'")
             && e.contains("n_samples, gyr_x, gyr_y, gyr_z, acc_x, acc_y, acc_z"),
         "{e}"
     );
@@ -331,7 +334,7 @@ fn columns_pick_and_order_channels_and_a_sample_counter_is_not_analysed() {
     ]));
     let o = mimu(&[bad.to_str().unwrap(), "--rate", "100", "--columns", "gyr_x"]);
     assert!(
-        stderr(&o).contains("bad_other.csv:3: column 'gyr_x'"),
+        stderr(&o).contains("bad_other.csv:line 3: column 2 (`gyr_x`)"),
         "{}",
         stderr(&o)
     );
@@ -476,7 +479,10 @@ fn a_gap_in_a_seconds_t_column_is_an_error_without_rate_too() {
     assert!(!o.status.success());
     let e = stderr(&o);
     // row 300 is line 302
-    assert!(e.contains("log.csv:302") && e.contains("a gap"), "{e}");
+    assert!(
+        e.contains("log.csv:line 302: a gap") && e.contains("gap(s)"),
+        "{e}"
+    );
 }
 
 #[test]
@@ -590,7 +596,8 @@ fn euroc_imu_csv_is_a_stamped_stream() {
     ok(&o);
     let doc: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
     let ch = &doc["channels"][0];
-    assert_eq!(ch["name"], "gx");
+    // the file's own names, its units from the header
+    assert_eq!(ch["name"], "w_RS_S_x");
     assert_eq!(ch["unit"], "rad/s");
     assert_eq!(ch["samples"], 2_000);
     assert!((ch["rate_hz"].as_f64().unwrap() - 200.0).abs() < 1e-6);

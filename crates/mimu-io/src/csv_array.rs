@@ -1,14 +1,25 @@
-//! The mimu array CSV (`t,imu0.gx,imu0.gy,imu0.gz,imu1.gx,...`, optional `imuI.ax/ay/az`) and the
-//! single-IMU sample-index CSV (`n_samples,gyr_x,gyr_y,gyr_z,acc_x,...`, as imucal writes it).
+//! IMU logs in CSV, from any tool, read through the one [`TableReader`]: the mimu array CSV
+//! (`t,imu0.gx,imu0.gy,imu0.gz,imu1.gx,...`), a single IMU under the names people use
+//! (`gx`, `gyro_x`, `wx`, `w_RS_S_x`, `angular_velocity_x`, `field.angular_velocity.x`, ...;
+//! see [`crate::table::names`]), EuRoC's `imu0/data.csv`, and imucal's sample-index CSV.
 //!
-//! `t` is in seconds. Comment lines start with `#`; `# gyro_unit=deg/s|rad/s`, `# rate_hz=200` and
-//! `# accel_unit=m/s^2|g` set the units and the nominal rate. An IMU whose three gyro cells are
-//! empty has no sample at that time (it is marked invalid, never invented).
+//! - Time: integer nanoseconds, read exactly (see [`crate::table::time`]); its unit comes from
+//!   `--time-unit`, the header, or the values of the column.
+//! - Units: from the header (`gx [deg/s]`, `gx(rad/s)`, `gx_dps`, a units row) or a
+//!   `# gyro_unit=deg/s|rad/s` / `# accel_unit=m/s^2|g` comment; `# rate_hz=200` sets the nominal
+//!   rate. A file that states no gyro unit is taken as deg/s if it is a mimu array CSV or an
+//!   imucal CSV (their documented units) and as rad/s otherwise (ROS, REP 103), and
+//!   [`LogMeta::notes`] says it was assumed. An accelerometer column labelled with a rate unit,
+//!   or a gyro column with an acceleration unit, is an error.
+//! - An IMU whose three gyro cells are empty has no sample at that time (it is marked invalid,
+//!   never invented).
 use std::path::Path;
 
 use crate::error::{Reason, Result};
 use crate::frame::{AccelUnit, Format, Frame, FrameReader, GyroUnit, LogMeta, ReadStats};
-use crate::text::{LineReader, comment_setting, is_comment_or_blank, parse_f64, parse_i64};
+use crate::table::names::{Quantity, Role};
+use crate::table::units::{TimeUnit, Unit};
+use crate::table::{TableOptions, TableReader, TimeSource};
 
 /// Options shared by the readers.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -20,326 +31,407 @@ pub struct ReadOptions {
     /// Largest gap [s] between two samples of one IMU that may be interpolated across on the grid
     /// (default: 2.5 grid periods).
     pub max_gap_s: Option<f64>,
+    /// The unit of a CSV's time column, overriding the header and the values.
+    pub time_unit: Option<TimeUnit>,
+    /// Largest difference [s] between the stamps of the IMUs of one frame for them to count as
+    /// sharing stamps (taken as they are, no grid); default [`crate::merge::DEFAULT_SYNC_TOLERANCE`]
+    /// of the median sample interval.
+    pub sync_tolerance_s: Option<f64>,
 }
 
 #[derive(Debug, Clone, Copy)]
-enum Column {
-    Time,
-    SampleIndex,
-    Gyro(usize, usize),
-    Accel(usize, usize),
+enum Slot {
+    Gyro(usize, usize, f64),
+    Accel(usize, usize, f64),
 }
 
-/// Streaming reader of the array CSV and the sample-index CSV.
+/// Streaming reader of IMU logs in CSV (one row per frame).
 pub struct ArrayCsvReader {
-    lines: LineReader,
+    table: TableReader,
     meta: LogMeta,
-    columns: Vec<Column>,
-    names: Vec<String>,
-    pending: Option<Frame>,
-    last_t_s: Option<f64>,
-    rate_hz: Option<f64>,
+    slots: Vec<(usize, Slot)>,
+    sample_index: Option<usize>,
+    period_ns: Option<f64>,
     stats: ReadStats,
     seen: Vec<[bool; 3]>,
+    pending: Option<Frame>,
 }
 
-fn channel_index(name: &str) -> Option<(bool, usize)> {
-    match name {
-        "gx" | "wx" => Some((true, 0)),
-        "gy" | "wy" => Some((true, 1)),
-        "gz" | "wz" => Some((true, 2)),
-        "ax" => Some((false, 0)),
-        "ay" => Some((false, 1)),
-        "az" => Some((false, 2)),
-        _ => None,
-    }
-}
-
-fn parse_column(name: &str) -> Option<Column> {
-    let name = name.trim();
-    match name {
-        "t" | "t_s" | "time" => return Some(Column::Time),
-        "n_samples" | "sample" => return Some(Column::SampleIndex),
-        "gyr_x" => return Some(Column::Gyro(0, 0)),
-        "gyr_y" => return Some(Column::Gyro(0, 1)),
-        "gyr_z" => return Some(Column::Gyro(0, 2)),
-        "acc_x" => return Some(Column::Accel(0, 0)),
-        "acc_y" => return Some(Column::Accel(0, 1)),
-        "acc_z" => return Some(Column::Accel(0, 2)),
-        _ => {}
-    }
-    let rest = name.strip_prefix("imu")?;
-    let (index, channel) = rest.split_once('.')?;
-    let index: usize = index.parse().ok()?;
-    let (is_gyro, axis) = channel_index(channel)?;
-    Some(if is_gyro {
-        Column::Gyro(index, axis)
-    } else {
-        Column::Accel(index, axis)
-    })
-}
-
-/// Whether a header line is one this reader understands.
+/// Whether a header line names IMU columns this reader understands (a time or sample column
+/// and all three gyro axes of at least one IMU).
 pub fn header_matches(header: &str) -> bool {
-    let mut has_time = false;
-    let mut has_gyro = false;
-    for name in header.split(',') {
-        match parse_column(name) {
-            Some(Column::Time | Column::SampleIndex) => has_time = true,
-            Some(Column::Gyro(..)) => has_gyro = true,
-            Some(Column::Accel(..)) => {}
-            None => return false,
+    let sep = crate::table::dialect::Separator::detect(header);
+    let mut cells = Vec::new();
+    crate::table::dialect::split(header.as_bytes(), sep, &mut cells);
+    let mut time = false;
+    let mut gyro = [false; 3];
+    for r in cells {
+        let (name, _) = crate::table::units::split_name_unit(&header[r]);
+        match crate::table::names::role_of(&name) {
+            Role::Time(_) | Role::SampleIndex => time = true,
+            Role::Channel {
+                quantity: Quantity::Gyro,
+                axis,
+                ..
+            } => gyro[axis] = true,
+            _ => {}
         }
     }
-    has_time && has_gyro
+    time && gyro == [true; 3]
+}
+
+/// The gyro unit mimu assumes for a CSV whose header states none: its `# gyro_unit=` setting,
+/// else deg/s for the mimu array CSV (`imuN.` columns) and imucal's CSV (`gyr_*` with a
+/// sample counter), their documented units, else rad/s (ROS, REP 103).
+pub fn assumed_gyro_unit(columns: &[crate::table::Column], setting: Option<&str>) -> GyroUnit {
+    if let Some(u) = setting.and_then(|s| s.parse().ok()) {
+        return u;
+    }
+    let array = columns
+        .iter()
+        .any(|c| matches!(c.role, Role::Channel { imu: Some(_), .. }));
+    let imucal = columns.iter().any(|c| c.role == Role::SampleIndex)
+        && columns
+            .iter()
+            .any(|c| c.name.to_ascii_lowercase().starts_with("gyr_"));
+    if array || imucal {
+        GyroUnit::DegPerS
+    } else {
+        GyroUnit::RadPerS
+    }
+}
+
+fn parse_gyro_setting(value: &str) -> std::result::Result<GyroUnit, String> {
+    value.parse::<GyroUnit>()
 }
 
 impl ArrayCsvReader {
-    /// Opens an array CSV (or sample-index CSV) and reads its header and first row.
+    /// Opens a CSV log and reads its header and first row.
     pub fn open(path: &Path, options: &ReadOptions) -> Result<Self> {
-        let mut lines = LineReader::open(path)?;
-        let mut gyro_unit = None;
-        let mut accel_unit = AccelUnit::MPerS2;
-        let mut rate_hz = None;
-        let mut header = None;
-        let mut any_line = false;
-        while let Some(line) = lines.next_line()? {
-            any_line = true;
-            if let Some((key, value)) = comment_setting(line) {
-                let (key, value) = (key.to_string(), value.to_string());
-                match key.as_str() {
-                    "gyro_unit" => {
-                        gyro_unit = Some(
-                            value
-                                .parse::<GyroUnit>()
-                                .map_err(|e| lines.error(Reason::Invalid(e)))?,
-                        )
-                    }
-                    "accel_unit" => {
-                        accel_unit = match value.as_str() {
-                            "g" => AccelUnit::G,
-                            "m/s^2" | "m/s2" => AccelUnit::MPerS2,
-                            other => {
-                                return Err(lines.error(Reason::Invalid(format!(
-                                    "unknown accel unit `{other}` (use m/s^2 or g)"
-                                ))));
-                            }
-                        }
-                    }
-                    "rate_hz" => {
-                        let r: f64 = value.parse().map_err(|_| {
-                            lines.error(Reason::Invalid(format!(
-                                "rate_hz `{value}` is not a number"
-                            )))
-                        })?;
-                        if !(r.is_finite() && r > 0.0) {
-                            return Err(lines.error(Reason::Invalid(format!(
-                                "rate_hz {r} Hz must be positive"
-                            ))));
-                        }
-                        rate_hz = Some(r);
-                    }
-                    _ => {}
-                }
-                continue;
-            }
-            if is_comment_or_blank(line) {
-                continue;
-            }
-            header = Some(String::from_utf8_lossy(line).into_owned());
-            break;
-        }
-        let header = match header {
-            Some(h) => h,
-            None if !any_line => return Err(lines.error(Reason::Empty)),
-            None => return Err(lines.error(Reason::NoData)),
-        };
-        let mut columns = Vec::new();
-        let mut names = Vec::new();
-        for name in header.split(',') {
-            let column = parse_column(name).ok_or_else(|| {
-                lines.error(Reason::BadHeader(format!(
-                    "unknown column `{}` (expected t, imuI.gx/gy/gz, imuI.ax/ay/az)",
-                    name.trim()
-                )))
-            })?;
-            columns.push(column);
-            names.push(name.trim().to_string());
-        }
-        let time_columns = columns
+        let table = TableReader::open(
+            path,
+            &TableOptions {
+                time_unit: options.time_unit,
+            },
+        )?;
+        let bad = |reason: Reason| crate::Error::content(path, crate::Location::File, reason);
+        let header_error = |why: String| bad(Reason::BadHeader(why));
+        let columns = table.columns().to_vec();
+        let prefixed = columns
             .iter()
-            .filter(|c| matches!(c, Column::Time | Column::SampleIndex))
-            .count();
-        if time_columns != 1 {
-            return Err(lines.error(Reason::BadHeader(
-                "exactly one time column (`t` in s or `n_samples`) is needed".into(),
-            )));
+            .any(|c| matches!(c.role, Role::Channel { imu: Some(_), .. }));
+        let unprefixed = columns
+            .iter()
+            .any(|c| matches!(c.role, Role::Channel { imu: None, .. }));
+        if prefixed && unprefixed {
+            return Err(header_error(
+                "some IMU columns have an `imuN.` prefix and some do not".into(),
+            ));
         }
-        let sample_index = columns.iter().any(|c| matches!(c, Column::SampleIndex));
+        let sample_index = columns.iter().position(|c| c.role == Role::SampleIndex);
         let imu_count = columns
             .iter()
-            .filter_map(|c| match c {
-                Column::Gyro(i, _) | Column::Accel(i, _) => Some(*i + 1),
+            .filter_map(|c| match c.role {
+                Role::Channel { imu, .. } => Some(imu.unwrap_or(0) + 1),
                 _ => None,
             })
             .max()
             .unwrap_or(0);
+        if imu_count == 0 {
+            let names: Vec<&str> = columns.iter().map(|c| c.name.as_str()).collect();
+            return Err(header_error(format!(
+                "no gyro columns among `{}` (names like gx, gyro_x, wx, w_RS_S_x, angular_velocity_x, imu0.gx)",
+                names.join("`, `")
+            )));
+        }
+        let is_array = prefixed;
+        let is_imucal = sample_index.is_some()
+            && columns
+                .iter()
+                .any(|c| c.name.to_ascii_lowercase().starts_with("gyr_"));
+        let mut notes = Vec::new();
+        let setting_gyro = match table.setting("gyro_unit") {
+            Some(v) => Some(parse_gyro_setting(v).map_err(|e| bad(Reason::Invalid(e)))?),
+            None => None,
+        };
+        let setting_accel = match table.setting("accel_unit") {
+            Some("g") => Some(AccelUnit::G),
+            Some("m/s^2" | "m/s2") => Some(AccelUnit::MPerS2),
+            Some(other) => {
+                return Err(bad(Reason::Invalid(format!(
+                    "unknown accel unit `{other}` (use m/s^2 or g)"
+                ))));
+            }
+            None => None,
+        };
+        // the log's gyro unit: forced, else the first stated, else the format's default
+        let first_stated = columns.iter().find_map(|c| match (c.role, c.unit) {
+            (
+                Role::Channel {
+                    quantity: Quantity::Gyro,
+                    ..
+                },
+                Some(Unit::Gyro(u)),
+            ) => Some(u),
+            _ => None,
+        });
+        let gyro_unit = match (options.gyro_unit, setting_gyro.or(first_stated)) {
+            (Some(u), _) => u,
+            (None, Some(u)) => u,
+            (None, None) => {
+                let u = if is_array || is_imucal {
+                    GyroUnit::DegPerS
+                } else {
+                    GyroUnit::RadPerS
+                };
+                notes.push(format!(
+                    "the file states no gyro unit: {u} assumed ({}); --gyro-unit sets it",
+                    if is_array || is_imucal {
+                        "the unit of this CSV layout"
+                    } else {
+                        "the ROS convention"
+                    }
+                ));
+                u
+            }
+        };
+        let accel_unit = setting_accel.unwrap_or(AccelUnit::MPerS2);
+        let mut slots = Vec::new();
         let mut gyro_seen = vec![[false; 3]; imu_count];
         let mut accel_seen = vec![[false; 3]; imu_count];
-        for c in &columns {
-            let (seen, i, a) = match *c {
-                Column::Gyro(i, a) => (&mut gyro_seen, i, a),
-                Column::Accel(i, a) => (&mut accel_seen, i, a),
-                _ => continue,
+        for (k, c) in columns.iter().enumerate() {
+            let Role::Channel {
+                imu,
+                quantity,
+                axis,
+            } = c.role
+            else {
+                continue;
             };
-            if seen[i][a] {
-                return Err(
-                    lines.error(Reason::BadHeader(format!("imu{i} axis {a} appears twice")))
-                );
+            let i = imu.unwrap_or(0);
+            let seen = match quantity {
+                Quantity::Gyro => &mut gyro_seen,
+                Quantity::Accel => &mut accel_seen,
+            };
+            if seen[i][axis] {
+                return Err(header_error(format!(
+                    "column `{}`: imu{i} {} axis {} appears twice",
+                    c.name,
+                    if quantity == Quantity::Gyro {
+                        "gyro"
+                    } else {
+                        "accelerometer"
+                    },
+                    ["x", "y", "z"][axis]
+                )));
             }
-            seen[i][a] = true;
+            seen[i][axis] = true;
+            let unknown = |what: &str| {
+                header_error(format!(
+                    "column `{}` is {what} but its unit `{}` is {}",
+                    c.name,
+                    c.unit_text.as_deref().unwrap_or(""),
+                    match c.unit {
+                        Some(u) => format!("{u}, not one for {what}"),
+                        None => "not one mimu knows".into(),
+                    }
+                ))
+            };
+            let slot = match quantity {
+                Quantity::Gyro => {
+                    let from = match (c.unit, &c.unit_text) {
+                        (Some(Unit::Gyro(u)), _) if options.gyro_unit.is_some_and(|o| o != u) => {
+                            return Err(header_error(format!(
+                                "column `{}` is in {u} by its header; --gyro-unit {} contradicts it",
+                                c.name, gyro_unit
+                            )));
+                        }
+                        (Some(Unit::Gyro(u)), _) => u,
+                        (None, None) => setting_gyro.unwrap_or(gyro_unit),
+                        _ => return Err(unknown("an angular rate")),
+                    };
+                    let factor = if options.gyro_unit.is_some() {
+                        1.0
+                    } else {
+                        from.factor_to(gyro_unit)
+                    };
+                    Slot::Gyro(i, axis, factor)
+                }
+                Quantity::Accel => {
+                    let factor = match (c.unit, &c.unit_text) {
+                        (Some(Unit::Accel(u)), _) => accel_factor(u, accel_unit),
+                        (None, None) => 1.0,
+                        _ => return Err(unknown("a specific force")),
+                    };
+                    Slot::Accel(i, axis, factor)
+                }
+            };
+            slots.push((k, slot));
         }
         for (i, g) in gyro_seen.iter().enumerate() {
             if g != &[true; 3] {
-                return Err(lines.error(Reason::BadHeader(format!(
-                    "imu{i} needs all of gx, gy, gz (IMUs are numbered from 0 without holes)"
-                ))));
+                return Err(header_error(format!(
+                    "imu{i} needs all three gyro axes (x, y, z; IMUs are numbered from 0 without holes)"
+                )));
             }
         }
         let any_accel = accel_seen.iter().any(|a| a.iter().any(|&s| s));
         if any_accel && accel_seen.iter().any(|a| a != &[true; 3]) {
-            return Err(lines.error(Reason::BadHeader(
-                "accelerometer columns must be complete (ax, ay, az) for every IMU or absent"
-                    .into(),
-            )));
+            return Err(header_error(
+                "accelerometer columns must be complete (x, y, z) for every IMU or absent".into(),
+            ));
         }
-        let rate_hz = options.rate_hz.or(rate_hz);
-        if sample_index && rate_hz.is_none() {
-            return Err(lines.error(Reason::Invalid(
-                "a log indexed by sample number needs the sample rate (--rate-hz)".into(),
-            )));
+        if !any_accel {
+            slots.retain(|(_, s)| matches!(s, Slot::Gyro(..)));
         }
-        let default_unit = GyroUnit::DegPerS;
+        let setting_rate = match table.setting("rate_hz") {
+            Some(v) => {
+                let r: f64 = v
+                    .parse()
+                    .map_err(|_| bad(Reason::Invalid(format!("rate_hz `{v}` is not a number"))))?;
+                if !(r.is_finite() && r > 0.0) {
+                    return Err(bad(Reason::Invalid(format!(
+                        "rate_hz {r} Hz must be positive"
+                    ))));
+                }
+                Some(r)
+            }
+            None => None,
+        };
+        let rate_hz = options.rate_hz.or(setting_rate);
+        let has_time = !matches!(table.time_source(), TimeSource::None);
+        let time_note = if has_time {
+            table.time_source().describe(table.columns())
+        } else if let Some(k) = sample_index {
+            match rate_hz {
+                Some(r) => format!(
+                    "sample counter `{}` at {r} Hz (no time column)",
+                    columns[k].name
+                ),
+                None => {
+                    return Err(bad(Reason::Invalid(
+                        "a log indexed by sample number needs the sample rate (--rate-hz)".into(),
+                    )));
+                }
+            }
+        } else {
+            match rate_hz {
+                Some(r) => format!("row number at {r} Hz (no time column)"),
+                None => {
+                    return Err(bad(Reason::Invalid(
+                        "no time column (t, time, timestamp, ...) and no sample counter: give the rate (--rate-hz)"
+                            .into(),
+                    )));
+                }
+            }
+        };
+        let format = if sample_index.is_some() && !has_time {
+            Format::SampleIndexCsv
+        } else if is_array {
+            Format::ArrayCsv
+        } else if columns
+            .iter()
+            .any(|c| c.name.to_ascii_lowercase().starts_with("w_rs_s"))
+        {
+            Format::Euroc
+        } else {
+            Format::RosCsv
+        };
         let meta = LogMeta {
-            format: if sample_index {
-                Format::SampleIndexCsv
-            } else {
-                Format::ArrayCsv
-            },
+            format,
             imu_count,
-            gyro_unit: options.gyro_unit.or(gyro_unit).unwrap_or(default_unit),
+            gyro_unit,
             accel_unit: any_accel.then_some(accel_unit),
             nominal_rate_hz: rate_hz,
             imu_names: (0..imu_count).map(|i| format!("imu{i}")).collect(),
+            time_note: Some(time_note),
+            notes,
         };
         let mut reader = ArrayCsvReader {
-            lines,
-            columns,
-            names,
-            pending: None,
-            last_t_s: None,
-            rate_hz,
+            table,
+            slots,
+            sample_index: if has_time { None } else { sample_index },
+            period_ns: if has_time {
+                None
+            } else {
+                rate_hz.map(|r| 1e9 / r)
+            },
             stats: ReadStats::default(),
             seen: vec![[false; 3]; imu_count],
+            pending: None,
             meta,
         };
         let mut first = Frame::for_meta(&reader.meta);
         if !reader.read_row(&mut first)? {
-            return Err(reader.lines.error(Reason::NoData));
+            return Err(reader.table.error(Reason::NoData));
         }
         reader.pending = Some(first);
         Ok(reader)
     }
 
+    /// The table underneath (columns, time source, settings).
+    pub fn table(&self) -> &TableReader {
+        &self.table
+    }
+
     fn read_row(&mut self, frame: &mut Frame) -> Result<bool> {
-        loop {
-            if !self.lines.advance()? {
-                return Ok(false);
+        if !self.table.next_row()? {
+            return Ok(false);
+        }
+        frame.t_ns = match (self.table.t_ns()?, self.sample_index, self.period_ns) {
+            (Some(t), _, _) => t,
+            (None, Some(k), Some(p)) => {
+                let n = self.table.required(k)?;
+                if n.fract() != 0.0 {
+                    return Err(self.table.error(Reason::Invalid(format!(
+                        "column {} (`{}`): sample number {n} is not a whole number",
+                        k + 1,
+                        self.table.columns()[k].name
+                    ))));
+                }
+                (n * p).round() as i64
             }
-            if !is_comment_or_blank(self.lines.current()) {
-                break;
+            (None, _, Some(p)) => ((self.table.rows() - 1) as f64 * p).round() as i64,
+            _ => 0,
+        };
+        for s in self.seen.iter_mut() {
+            *s = [false; 3];
+        }
+        for &(k, slot) in &self.slots {
+            let v = self.table.number(k)?;
+            match slot {
+                Slot::Gyro(i, a, f) => match v {
+                    Some(v) => frame.gyro[i][a] = v * f,
+                    None => {
+                        self.seen[i][a] = true;
+                        frame.gyro[i][a] = 0.0;
+                    }
+                },
+                Slot::Accel(i, a, f) => frame.accel[i][a] = v.map_or(0.0, |v| v * f),
             }
         }
-        parse_row(
-            self.lines.current(),
-            &self.columns,
-            &self.names,
-            self.rate_hz,
-            frame,
-            &mut self.seen,
-        )
-        .map_err(|r| self.lines.error(r))?;
-        if let Some(prev) = self.last_t_s
-            && frame.t_s <= prev
-        {
-            return Err(self.lines.error(Reason::NonMonotonicTime {
-                previous_s: prev,
-                t_s: frame.t_s,
-            }));
+        for (i, s) in self.seen.iter().enumerate() {
+            frame.valid[i] = match s {
+                [false, false, false] => true,
+                [true, true, true] => false,
+                _ => {
+                    return Err(self.table.error(Reason::Invalid(format!(
+                        "imu{i}: some gyro cells are empty and some are not"
+                    ))));
+                }
+            };
         }
-        self.last_t_s = Some(frame.t_s);
         Ok(true)
     }
 }
 
-fn parse_row(
-    line: &[u8],
-    columns: &[Column],
-    names: &[String],
-    rate_hz: Option<f64>,
-    frame: &mut Frame,
-    seen: &mut [[bool; 3]],
-) -> std::result::Result<(), Reason> {
-    let mut count = 0;
-    for s in seen.iter_mut() {
-        *s = [false; 3];
+fn accel_factor(from: AccelUnit, to: AccelUnit) -> f64 {
+    const G: f64 = 9.80665;
+    match (from, to) {
+        (AccelUnit::G, AccelUnit::MPerS2) => G,
+        (AccelUnit::MPerS2, AccelUnit::G) => 1.0 / G,
+        _ => 1.0,
     }
-    for (k, cell) in line.split(|&b| b == b',').enumerate() {
-        count += 1;
-        let Some(column) = columns.get(k) else {
-            continue;
-        };
-        match *column {
-            Column::Time => frame.t_s = parse_f64(cell, k + 1, &names[k])?,
-            Column::SampleIndex => {
-                let n = parse_i64(cell, k + 1, &names[k])?;
-                frame.t_s = n as f64 / rate_hz.unwrap_or(1.0);
-            }
-            Column::Gyro(i, a) => {
-                if cell.trim_ascii().is_empty() {
-                    seen[i][a] = true;
-                    frame.gyro[i][a] = 0.0;
-                } else {
-                    frame.gyro[i][a] = parse_f64(cell, k + 1, &names[k])?;
-                }
-            }
-            Column::Accel(i, a) => {
-                if cell.trim_ascii().is_empty() {
-                    frame.accel[i][a] = 0.0;
-                } else {
-                    frame.accel[i][a] = parse_f64(cell, k + 1, &names[k])?;
-                }
-            }
-        }
-    }
-    if count != columns.len() {
-        return Err(Reason::ColumnCount {
-            expected: columns.len(),
-            found: count,
-        });
-    }
-    for (i, s) in seen.iter().enumerate() {
-        frame.valid[i] = match s {
-            [false, false, false] => true,
-            [true, true, true] => false,
-            _ => {
-                return Err(Reason::Invalid(format!(
-                    "imu{i}: some gyro cells are empty and some are not"
-                )));
-            }
-        };
-    }
-    Ok(())
 }
 
 impl FrameReader for ArrayCsvReader {
@@ -365,10 +457,10 @@ impl FrameReader for ArrayCsvReader {
     }
 
     fn bytes_read(&self) -> u64 {
-        self.lines.bytes_read()
+        self.table.bytes_read()
     }
 
     fn bytes_total(&self) -> u64 {
-        self.lines.bytes_total()
+        self.table.bytes_total()
     }
 }

@@ -47,6 +47,17 @@ impl CsvWriter {
         self.put(b"\n")
     }
 
+    /// Writes one row: the stamp as exact decimal seconds, then the numbers.
+    pub fn stamped_row(&mut self, t_ns: i64, values: &[f64]) -> Result<()> {
+        let t = crate::table::time::format_ns_as_s(t_ns);
+        self.put(t.as_bytes())?;
+        for v in values {
+            self.put(b",")?;
+            self.number(*v)?;
+        }
+        self.put(b"\n")
+    }
+
     fn put(&mut self, bytes: &[u8]) -> Result<()> {
         self.out
             .write_all(bytes)
@@ -91,7 +102,8 @@ impl CsvWriter {
 
     /// Writes one frame as an array CSV row; an invalid IMU gets empty cells.
     pub fn array_row(&mut self, frame: &Frame) -> Result<()> {
-        self.number(frame.t_s)?;
+        let t = crate::table::time::format_ns_as_s(frame.t_ns);
+        self.put(t.as_bytes())?;
         let has_accel = !frame.accel.is_empty();
         for i in 0..frame.gyro.len() {
             let valid = frame.valid[i];

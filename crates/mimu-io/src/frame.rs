@@ -87,9 +87,10 @@ pub enum Format {
     ArrayCsv,
     /// A single-IMU CSV indexed by sample number (`n_samples,gyr_x,...`, imucal style), deg/s.
     SampleIndexCsv,
-    /// One CSV per IMU, ROS style `t,gx,gy,gz,ax,ay,az` (t in ns, rad/s, m/s^2), put on a common grid.
+    /// A CSV of one IMU under the names people use (`t,gx,gy,gz,ax,ay,az` as ROS-style tools
+    /// write it, `rostopic echo -p`, `ros2 bag` exports, ...); several files are one IMU each.
     RosCsv,
-    /// EuRoC `imu0/data.csv` (t in ns, rad/s, m/s^2), put on a common grid.
+    /// EuRoC `imu0/data.csv` (t in ns, rad/s, m/s^2).
     Euroc,
     /// ROS 2 MCAP with `sensor_msgs/msg/Imu` (CDR), one topic per IMU, put on a common grid.
     Mcap,
@@ -104,7 +105,7 @@ impl fmt::Display for Format {
         f.write_str(match self {
             Format::ArrayCsv => "mimu array CSV",
             Format::SampleIndexCsv => "sample-index CSV (imucal style)",
-            Format::RosCsv => "ROS-style CSV, one file per IMU",
+            Format::RosCsv => "CSV of one IMU",
             Format::Euroc => "EuRoC imu CSV",
             Format::Mcap => "ROS 2 MCAP (sensor_msgs/msg/Imu)",
             Format::OpenShoe => "OpenShoe / Osmium MIMU packets",
@@ -128,6 +129,10 @@ pub struct LogMeta {
     pub nominal_rate_hz: Option<f64>,
     /// A name per IMU (file name, topic, `imu0`, ...).
     pub imu_names: Vec<String>,
+    /// How the time of a frame is read (column, unit and why), for `mimu info`.
+    pub time_note: Option<String>,
+    /// What the reader assumed or decided that the user should know (an assumed unit, ...).
+    pub notes: Vec<String>,
 }
 
 impl LogMeta {
@@ -140,8 +145,8 @@ impl LogMeta {
 /// One time step of the array. Buffers are reused from frame to frame (no allocation per frame).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Frame {
-    /// Time [s].
-    pub t_s: f64,
+    /// Time stamp [ns], exactly as the log has it (seconds are derived only for output).
+    pub t_ns: i64,
     /// Angular rate per IMU `[x, y, z]` in [`LogMeta::gyro_unit`], sensor frame.
     pub gyro: Vec<[f64; 3]>,
     /// Specific force per IMU in [`LogMeta::accel_unit`]; empty if the log has none.
@@ -151,10 +156,16 @@ pub struct Frame {
 }
 
 impl Frame {
+    /// Time [s] (from [`Frame::t_ns`]; near a Unix epoch an `f64` resolves only 0.24 us, so take
+    /// differences of `t_ns` where that matters).
+    pub fn t_s(&self) -> f64 {
+        self.t_ns as f64 * 1e-9
+    }
+
     /// A frame sized for `meta`.
     pub fn for_meta(meta: &LogMeta) -> Self {
         Frame {
-            t_s: 0.0,
+            t_ns: 0,
             gyro: vec![[0.0; 3]; meta.imu_count],
             accel: if meta.has_accel() {
                 vec![[0.0; 3]; meta.imu_count]
@@ -191,6 +202,11 @@ pub struct ReadStats {
     pub warnings: Vec<String>,
     /// Warnings beyond [`ReadStats::MAX_WARNINGS`], counted only.
     pub more_warnings: u64,
+    /// What each input stream has (messages, intervals, gaps), when the reader joins streams.
+    pub streams: Vec<crate::stream_stats::StreamStats>,
+    /// Largest spread of the IMUs' stamps within one frame [ns], when streams sharing stamps
+    /// are joined as they are.
+    pub max_stamp_spread_ns: Option<i64>,
 }
 
 impl ReadStats {

@@ -11,6 +11,7 @@ use std::collections::VecDeque;
 use crate::error::Result;
 use crate::frame::{AccelUnit, Format, Frame, FrameReader, GyroUnit, LogMeta, ReadStats};
 use crate::per_imu::{ImuSample, SampleStream};
+use crate::stream_stats::StreamStats;
 
 /// Samples used to measure the rate when none is given.
 const RATE_PROBE: usize = 1024;
@@ -21,6 +22,8 @@ struct Lane {
     prev: Option<(ImuSample, bool)>,
     next: Option<ImuSample>,
     ended: bool,
+    factor: f64,
+    tally: StreamStats,
 }
 
 impl Lane {
@@ -31,9 +34,19 @@ impl Lane {
         if self.ended {
             return Ok(None);
         }
-        let s = self.stream.next_sample()?;
+        let s = self.read()?;
         if s.is_none() {
             self.ended = true;
+        }
+        Ok(s)
+    }
+
+    /// The next sample of the stream, counted and in the grid's gyro unit.
+    fn read(&mut self) -> Result<Option<ImuSample>> {
+        let mut s = self.stream.next_sample()?;
+        if let Some(x) = s.as_mut() {
+            self.tally.add(x.t_ns);
+            x.gyro = x.gyro.map(|v| v * self.factor);
         }
         Ok(s)
     }
@@ -66,6 +79,8 @@ impl GridReader {
         let mut lanes: Vec<Lane> = streams
             .into_iter()
             .map(|stream| Lane {
+                factor: stream.gyro_unit().factor_to(gyro_unit),
+                tally: StreamStats::new(stream.name()),
                 stream,
                 buffered: VecDeque::new(),
                 prev: None,
@@ -76,7 +91,7 @@ impl GridReader {
         let mut rates = Vec::new();
         for lane in &mut lanes {
             while lane.buffered.len() < RATE_PROBE {
-                match lane.stream.next_sample()? {
+                match lane.read()? {
                     Some(s) => lane.buffered.push_back(s),
                     None => {
                         lane.ended = true;
@@ -85,8 +100,10 @@ impl GridReader {
                 }
             }
             if lane.buffered.len() >= 2 {
-                let span = lane.buffered.back().map(|s| s.t_ns as f64).unwrap_or(0.0)
-                    - lane.buffered.front().map(|s| s.t_ns as f64).unwrap_or(0.0);
+                // integer difference first: epoch stamps as f64 lose 0.24 us
+                let span = (lane.buffered.back().map_or(0, |s| s.t_ns)
+                    - lane.buffered.front().map_or(0, |s| s.t_ns))
+                    as f64;
                 rates.push((lane.buffered.len() - 1) as f64 / (span * 1e-9));
             }
         }
@@ -116,6 +133,11 @@ impl GridReader {
             accel_unit: has_accel.then_some(AccelUnit::MPerS2),
             nominal_rate_hz: Some(rate_hz),
             imu_names: lanes.iter().map(|l| l.stream.name().to_string()).collect(),
+            time_note: Some(format!(
+                "the IMUs do not share stamps: put on a common grid at {rate_hz:.6} Hz from the latest first stamp (interpolated within {:.3} ms, invalid beyond)",
+                max_gap_ns * 1e-6
+            )),
+            notes: Vec::new(),
         };
         Ok(GridReader {
             lanes,
@@ -199,7 +221,9 @@ impl FrameReader for GridReader {
     }
 
     fn stats(&self) -> ReadStats {
-        self.stats.clone()
+        let mut s = self.stats.clone();
+        s.streams = self.lanes.iter().map(|l| l.tally.finished()).collect();
+        s
     }
 
     fn bytes_read(&self) -> u64 {
@@ -313,7 +337,7 @@ impl GridReader {
                 self.stats.invalid += 1;
             }
         }
-        frame.t_s = t_ns as f64 * 1e-9;
+        frame.t_ns = t_ns;
         self.k += 1;
         self.stats.frames += 1;
         Ok(true)
@@ -370,7 +394,7 @@ mod tests {
         let mut rows = 0;
         let mut invalid = 0;
         while grid.next_frame(&mut frame).unwrap() {
-            let t_ms = frame.t_s * 1e3;
+            let t_ms = frame.t_s() * 1e3;
             for i in 0..2 {
                 if frame.valid[i] {
                     assert!((frame.gyro[i][0] - t_ms * 0.5).abs() < 1e-9, "{t_ms} {i}");

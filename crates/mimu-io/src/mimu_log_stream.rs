@@ -87,6 +87,8 @@ impl MimuLogReader {
             accel_unit: Some(AccelUnit::G),
             nominal_rate_hz: Some(header.sample_rate_hz()),
             imu_names: (0..n).map(|i| format!("imu{i}")).collect(),
+            time_note: None,
+            notes: Vec::new(),
         };
         Ok(MimuLogReader {
             win: ByteWindow::new(path.to_path_buf(), file, buf, header_len, end),
@@ -164,7 +166,7 @@ impl FrameReader for MimuLogReader {
             }
             self.last_t_us = Some(t_us);
             let (gyro_lsb, accel_lsb) = (self.gyro_lsb_per_dps, self.accel_lsb_per_g);
-            frame.t_s = t_us as f64 * 1e-6;
+            frame.t_ns = t_us as i64 * 1000;
             frame.gyro.resize(n, [0.0; 3]);
             frame.accel.resize(n, [0.0; 3]);
             frame.valid.resize(n, true);
@@ -246,7 +248,7 @@ mod tests {
         assert!(detect(&std::fs::read(&path).unwrap()));
         let (frames, stats) = read_all(&path);
         assert_eq!(frames.len(), 50);
-        assert!((frames[10].t_s - 0.05).abs() < 1e-12);
+        assert!((frames[10].t_s() - 0.05).abs() < 1e-12);
         assert!((frames[10].gyro[0][0] - 10.0 / 16.4).abs() < 1e-6);
         assert!(!frames[7].valid[2] && frames[7].valid[1]);
         assert_eq!(stats.invalid, 1);

@@ -5,7 +5,6 @@ use std::path::{Path, PathBuf};
 use crate::csv_array::{self, ArrayCsvReader, ReadOptions};
 use crate::error::{Error, Location, Reason, Result};
 use crate::frame::{Format, FrameReader, GyroUnit};
-use crate::grid::GridReader;
 use crate::per_imu::{self, PerImuCsv, SampleStream};
 use crate::{mcap_imu, openshoe};
 
@@ -51,27 +50,30 @@ pub fn detect(path: &Path) -> Result<Format> {
         }
     };
     for line in text.lines() {
-        let line = line.trim();
+        let line = line.trim_start_matches('\u{feff}').trim();
         if line.is_empty() {
+            continue;
+        }
+        if line.starts_with('#') && crate::text::comment_setting(line.as_bytes()).is_some() {
             continue;
         }
         if let Some(format) = per_imu::header_format(line) {
             return Ok(format);
         }
+        if csv_array::header_matches(line.trim_start_matches('#')) {
+            return Ok(if line.contains("imu0") {
+                Format::ArrayCsv
+            } else {
+                Format::SampleIndexCsv
+            });
+        }
         if line.starts_with('#') {
             continue;
         }
-        if csv_array::header_matches(line) {
-            return Ok(if line.split(',').any(|c| c.trim() == "n_samples") {
-                Format::SampleIndexCsv
-            } else {
-                Format::ArrayCsv
-            });
-        }
         let shown: String = line.chars().take(80).collect();
         return Err(unknown(format!(
-            "the header `{shown}` is none of: mimu array CSV (t,imu0.gx,...), ROS-style CSV \
-             (t,gx,gy,gz,ax,ay,az), EuRoC (#timestamp [ns],w_RS_S_x ...), imucal (n_samples,gyr_x,...)"
+            "the header `{shown}` names no time column and three gyro axes (t/time/timestamp and \
+             gx,gy,gz / gyro_x.. / wx.. / w_RS_S_x.. / angular_velocity_x.. / imu0.gx..)"
         )));
     }
     Err(Error::content(path, Location::File, Reason::NoData))
@@ -93,27 +95,24 @@ pub fn open_log(paths: &[PathBuf], options: &ReadOptions) -> Result<Box<dyn Fram
     if paths.len() == 1 {
         let format = detect(first)?;
         return match format {
-            Format::ArrayCsv | Format::SampleIndexCsv => {
+            Format::ArrayCsv | Format::SampleIndexCsv | Format::RosCsv | Format::Euroc => {
                 Ok(Box::new(ArrayCsvReader::open(first, options)?))
             }
             Format::OpenShoe => {
                 let reader = openshoe::OpenShoeReader::open(first)?;
-                reject_unit_override(first, options, format)?;
+                reject_unit_override(first, options, format, GyroUnit::DegPerS)?;
                 Ok(Box::new(reader))
             }
             Format::MimuLog => {
-                reject_unit_override(first, options, format)?;
+                reject_unit_override(first, options, format, GyroUnit::DegPerS)?;
                 Ok(Box::new(crate::mimu_log_stream::MimuLogReader::open(
                     first,
                 )?))
             }
             Format::Mcap => {
+                reject_unit_override(first, options, format, GyroUnit::RadPerS)?;
                 let streams = mcap_imu::open_topics(first)?;
                 grid(streams, Format::Mcap, options)
-            }
-            Format::RosCsv | Format::Euroc => {
-                let stream = PerImuCsv::open(first)?;
-                grid(vec![Box::new(stream)], format, options)
             }
         };
     }
@@ -126,40 +125,40 @@ pub fn open_log(paths: &[PathBuf], options: &ReadOptions) -> Result<Box<dyn Fram
                 path,
                 Location::File,
                 Reason::Invalid(format!(
-                    "is a {f}; several files must be one per-IMU CSV each (ROS-style or EuRoC)"
+                    "is a {f}; several files must be one IMU's CSV each (with a time column)"
                 )),
             ));
         }
         format.get_or_insert(f);
-        streams.push(Box::new(PerImuCsv::open(path)?));
+        streams.push(Box::new(PerImuCsv::open(path, options)?));
     }
     grid(streams, format.unwrap_or(Format::RosCsv), options)
 }
 
-fn reject_unit_override(path: &Path, options: &ReadOptions, format: Format) -> Result<()> {
-    if options.gyro_unit.is_some_and(|u| u != GyroUnit::DegPerS) {
+fn reject_unit_override(
+    path: &Path,
+    options: &ReadOptions,
+    format: Format,
+    unit: GyroUnit,
+) -> Result<()> {
+    if options.gyro_unit.is_some_and(|u| u != unit) {
         return Err(Error::content(
             path,
             Location::File,
             Reason::Invalid(format!(
-                "a {format} is in deg/s by definition; --gyro-unit cannot change it"
+                "a {format} is in {unit} by definition; --gyro-unit cannot change it"
             )),
         ));
     }
     Ok(())
 }
 
+/// Joins the single-IMU streams of a log into frames (see [`crate::merge::align`]): as they are
+/// when they share stamps, else on a common grid.
 fn grid(
     streams: Vec<Box<dyn SampleStream>>,
     format: Format,
     options: &ReadOptions,
 ) -> Result<Box<dyn FrameReader>> {
-    let unit = options.gyro_unit.unwrap_or(GyroUnit::RadPerS);
-    Ok(Box::new(GridReader::new(
-        streams,
-        format,
-        unit,
-        options.rate_hz,
-        options.max_gap_s,
-    )?))
+    crate::merge::align(streams, format, options)
 }

@@ -185,6 +185,8 @@ impl OpenShoeReader {
                 accel_unit: Some(AccelUnit::G),
                 nominal_rate_hz: None,
                 imu_names: Vec::new(),
+                time_note: None,
+                notes: Vec::new(),
             },
             raw: [[0; 6]; MAX_IMUS],
             wraps: 0,
@@ -258,7 +260,7 @@ impl FrameReader for OpenShoeReader {
                     }
                     self.last_ticks = Some(header.ticks);
                     let ticks = (self.wraps << 32) + u64::from(header.ticks);
-                    frame.t_s = ticks as f64 / TICK_HZ;
+                    frame.t_ns = (ticks as f64 * (1e9 / TICK_HZ)).round() as i64;
                     frame.gyro.resize(n, [0.0; 3]);
                     frame.accel.resize(n, [0.0; 3]);
                     frame.valid.clear();

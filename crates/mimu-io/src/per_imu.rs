@@ -1,10 +1,12 @@
-//! Single-IMU sample streams with nanosecond stamps: the ROS-style CSV (`t,gx,gy,gz,ax,ay,az`,
-//! t in ns, rad/s, m/s^2) and EuRoC's `imu0/data.csv` (`#timestamp [ns],w_RS_S_x [rad s^-1],...`).
+//! Single-IMU sample streams with nanosecond stamps: one CSV per IMU (any of the layouts
+//! [`crate::csv_array`] reads, with a time column: ROS-style `t,gx,gy,gz,ax,ay,az`, EuRoC's
+//! `imu0/data.csv`, `rostopic echo -p`, ...), as one [`SampleStream`] each.
 use std::path::Path;
 
+use crate::csv_array::{ArrayCsvReader, ReadOptions};
 use crate::error::{Reason, Result};
-use crate::frame::Format;
-use crate::text::{LineReader, parse_f64, parse_i64};
+use crate::frame::{Format, Frame, FrameReader, GyroUnit};
+use crate::table::TimeSource;
 
 /// One sample of one IMU.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -23,6 +25,10 @@ pub trait SampleStream {
     fn name(&self) -> &str;
     /// Whether samples carry accelerometer values.
     fn has_accel(&self) -> bool;
+    /// The unit of [`ImuSample::gyro`] (rad/s unless the stream says otherwise).
+    fn gyro_unit(&self) -> GyroUnit {
+        GyroUnit::RadPerS
+    }
     /// The next sample, `None` at the end. Stamps strictly increase (an error otherwise).
     fn next_sample(&mut self) -> Result<Option<ImuSample>>;
     /// Bytes consumed so far (0 if unknown).
@@ -35,37 +41,8 @@ pub trait SampleStream {
     }
 }
 
-#[derive(Debug, Clone, Copy)]
-enum Col {
-    Time,
-    Gyro(usize),
-    Accel(usize),
-    Other,
-}
-
-fn normalise(name: &str) -> String {
-    let name = name.trim().trim_start_matches('#').trim();
-    let name = match name.find(" [") {
-        Some(k) => &name[..k],
-        None => name,
-    };
-    name.trim().to_string()
-}
-
-fn column_of(name: &str) -> Col {
-    match normalise(name).as_str() {
-        "t" | "timestamp" | "time" | "t_ns" => Col::Time,
-        "gx" | "wx" | "w_RS_S_x" => Col::Gyro(0),
-        "gy" | "wy" | "w_RS_S_y" => Col::Gyro(1),
-        "gz" | "wz" | "w_RS_S_z" => Col::Gyro(2),
-        "ax" | "a_RS_S_x" => Col::Accel(0),
-        "ay" | "a_RS_S_y" => Col::Accel(1),
-        "az" | "a_RS_S_z" => Col::Accel(2),
-        _ => Col::Other,
-    }
-}
-
-/// Which per-IMU CSV flavour a header is, if any.
+/// Which single-IMU CSV flavour a header is, if any: a time column and the three gyro axes of
+/// one IMU (no `imuN.` prefix).
 ///
 /// # Examples
 /// ```
@@ -75,17 +52,8 @@ fn column_of(name: &str) -> Col {
 /// assert_eq!(header_format("t,imu0.gx,imu0.gy,imu0.gz"), None);
 /// ```
 pub fn header_format(header: &str) -> Option<Format> {
-    let cols: Vec<Col> = header.split(',').map(column_of).collect();
-    let has_time = matches!(cols.first(), Some(Col::Time));
-    let mut gyro = [false; 3];
-    for c in &cols {
-        match c {
-            Col::Gyro(a) => gyro[*a] = true,
-            Col::Other => return None,
-            _ => {}
-        }
-    }
-    if !(has_time && gyro == [true; 3]) {
+    let header = header.trim_start_matches('#');
+    if !crate::csv_array::header_matches(header) || header.contains("imu0.") {
         return None;
     }
     Some(if header.contains("w_RS_S") {
@@ -95,66 +63,54 @@ pub fn header_format(header: &str) -> Option<Format> {
     })
 }
 
-/// Streaming reader of a ROS-style or EuRoC per-IMU CSV.
+/// Streaming reader of one IMU's CSV as a sample stream.
 pub struct PerImuCsv {
-    lines: LineReader,
+    reader: ArrayCsvReader,
     name: String,
-    columns: Vec<Col>,
-    names: Vec<String>,
-    has_accel: bool,
-    last_t_ns: Option<i64>,
-    format: Format,
+    frame: Frame,
 }
 
 impl PerImuCsv {
-    /// Opens the file and reads its header.
-    pub fn open(path: &Path) -> Result<Self> {
-        let mut lines = LineReader::open(path)?;
-        let header = loop {
-            if !lines.advance()? {
-                let reason = if lines.line_no() == 0 {
-                    Reason::Empty
-                } else {
-                    Reason::NoData
-                };
-                return Err(lines.error(reason));
-            }
-            let line = lines.current();
-            if !line.trim_ascii().is_empty() {
-                break String::from_utf8_lossy(line).into_owned();
-            }
+    /// Opens the file and reads its header. It must hold one IMU and a time column.
+    pub fn open(path: &Path, options: &ReadOptions) -> Result<Self> {
+        let options = ReadOptions {
+            rate_hz: None,
+            ..options.clone()
         };
-        let format = header_format(&header).ok_or_else(|| {
-            lines.error(Reason::BadHeader(format!(
-                "`{header}` is not t,gx,gy,gz[,ax,ay,az] (ns, rad/s, m/s^2) nor EuRoC"
-            )))
-        })?;
-        let columns: Vec<Col> = header.split(',').map(column_of).collect();
-        let mut accel = [false; 3];
-        for c in &columns {
-            if let Col::Accel(a) = c {
-                accel[*a] = true;
-            }
+        let reader = ArrayCsvReader::open(path, &options)?;
+        let bad =
+            |why: String| crate::Error::content(path, crate::Location::File, Reason::Invalid(why));
+        if reader.meta().imu_count != 1 {
+            return Err(bad(format!(
+                "holds {} IMUs; one file per IMU is expected here",
+                reader.meta().imu_count
+            )));
         }
-        let has_accel = accel == [true; 3];
+        if matches!(reader.table().time_source(), TimeSource::None) {
+            return Err(bad(
+                "has no time column, so it cannot be aligned with other IMUs".into(),
+            ));
+        }
         let name = path
             .file_name()
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_default();
+        let frame = Frame::for_meta(reader.meta());
         Ok(PerImuCsv {
-            names: header.split(',').map(normalise).collect(),
-            lines,
+            reader,
             name,
-            columns,
-            has_accel,
-            last_t_ns: None,
-            format,
+            frame,
         })
     }
 
     /// The flavour of the file.
     pub fn format(&self) -> Format {
-        self.format
+        self.reader.meta().format
+    }
+
+    /// The reader underneath (its meta carries the time note and assumed units).
+    pub fn reader(&self) -> &ArrayCsvReader {
+        &self.reader
     }
 }
 
@@ -164,74 +120,34 @@ impl SampleStream for PerImuCsv {
     }
 
     fn has_accel(&self) -> bool {
-        self.has_accel
+        self.reader.meta().has_accel()
+    }
+
+    fn gyro_unit(&self) -> GyroUnit {
+        self.reader.meta().gyro_unit
     }
 
     fn next_sample(&mut self) -> Result<Option<ImuSample>> {
         loop {
-            if !self.lines.advance()? {
-                if self.last_t_ns.is_none() {
-                    return Err(self.lines.error(Reason::NoData));
-                }
+            if !self.reader.next_frame(&mut self.frame)? {
                 return Ok(None);
             }
-            let line = self.lines.current();
-            if line.trim_ascii().is_empty() || line[0] == b'#' {
-                continue;
+            if !self.frame.valid[0] {
+                continue; // a row without this IMU's sample
             }
-            let mut sample = ImuSample {
-                t_ns: 0,
-                gyro: [0.0; 3],
-                accel: [0.0; 3],
-            };
-            let mut count = 0;
-            let mut err = None;
-            for (k, cell) in line.split(|&b| b == b',').enumerate() {
-                count += 1;
-                let r = match self.columns.get(k) {
-                    Some(Col::Time) => parse_i64(cell, k + 1, &self.names[k]).map(|t| {
-                        sample.t_ns = t;
-                    }),
-                    Some(Col::Gyro(a)) => {
-                        parse_f64(cell, k + 1, &self.names[k]).map(|v| sample.gyro[*a] = v)
-                    }
-                    Some(Col::Accel(a)) => {
-                        parse_f64(cell, k + 1, &self.names[k]).map(|v| sample.accel[*a] = v)
-                    }
-                    _ => Ok(()),
-                };
-                if let Err(e) = r {
-                    err = Some(e);
-                    break;
-                }
-            }
-            if let Some(e) = err {
-                return Err(self.lines.error(e));
-            }
-            if count != self.columns.len() {
-                return Err(self.lines.error(Reason::ColumnCount {
-                    expected: self.columns.len(),
-                    found: count,
-                }));
-            }
-            if let Some(prev) = self.last_t_ns
-                && sample.t_ns <= prev
-            {
-                return Err(self.lines.error(Reason::NonMonotonicTime {
-                    previous_s: prev as f64 * 1e-9,
-                    t_s: sample.t_ns as f64 * 1e-9,
-                }));
-            }
-            self.last_t_ns = Some(sample.t_ns);
-            return Ok(Some(sample));
+            return Ok(Some(ImuSample {
+                t_ns: self.frame.t_ns,
+                gyro: self.frame.gyro[0],
+                accel: self.frame.accel.first().copied().unwrap_or([0.0; 3]),
+            }));
         }
     }
 
     fn bytes_read(&self) -> u64 {
-        self.lines.bytes_read()
+        self.reader.bytes_read()
     }
 
     fn bytes_total(&self) -> u64 {
-        self.lines.bytes_total()
+        self.reader.bytes_total()
     }
 }

@@ -80,8 +80,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut t_last = 0.0;
     let mut invalid = 0u64;
     while reader.next_frame(&mut frame)? {
-        let t0 = *t_first.get_or_insert(frame.t_s);
-        let rel = frame.t_s - t0;
+        let t0 = *t_first.get_or_insert(frame.t_s());
+        let rel = frame.t_s() - t0;
         let segment_id = match &ranges {
             Some(r) => r.iter().position(|(_, s, e)| index >= *s && index < *e),
             None => in_window(rel, args.from_s, args.to_s).then_some(0),

@@ -145,10 +145,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         )?),
         _ => None,
     };
-    let t_shift_s = if args.method == Method::MmseUfir {
-        f64::from(args.shift) / calib.rate_hz
+    let t_shift_ns = if args.method == Method::MmseUfir {
+        (f64::from(args.shift) * 1e9 / calib.rate_hz).round() as i64
     } else {
-        0.0
+        0
     };
     let mut chain = match args.method {
         Method::MmseUfir => Some(
@@ -193,7 +193,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         if let Some(ft) = ft.as_mut() {
             if let Some(rate) = ft.process(&frame.gyro, &valid, &sensors)? {
-                out.row(&[frame.t_s, rate[0], rate[1], rate[2]])?;
+                out.stamped_row(frame.t_ns, &rate)?;
                 rows += 1;
             } else {
                 held += 1;
@@ -244,7 +244,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 r
             }
         };
-        out.row(&[frame.t_s + t_shift_s, rate[0], rate[1], rate[2]])?;
+        out.stamped_row(frame.t_ns + t_shift_ns, &rate)?;
         rows += 1;
     }
     out.finish()?;

@@ -129,7 +129,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let bar = progress(reader.as_ref(), "info");
     while reader.next_frame(&mut frame)? {
         if let Some(_t0) = t_first {
-            let d = frame.t_s - t_prev;
+            let d = frame.t_s() - t_prev;
             dt.push(d);
             dt_min = dt_min.min(d);
             dt_max = dt_max.max(d);
@@ -139,9 +139,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 dts_over += 1;
             }
         } else {
-            t_first = Some(frame.t_s);
+            t_first = Some(frame.t_s());
         }
-        t_prev = frame.t_s;
+        t_prev = frame.t_s();
         for (i, s) in imus.iter_mut().enumerate() {
             if !frame.valid[i] {
                 s.invalid += 1;
@@ -175,10 +175,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 continue;
             }
             if sec.count == 0 {
-                sec.t_first = frame.t_s;
+                sec.t_first = frame.t_s();
             }
             sec.count += 1;
-            sec.t_last = frame.t_s;
+            sec.t_last = frame.t_s();
             let corrected: Vec<[f64; 3]> = (0..n)
                 .map(|i| {
                     let g = frame.gyro[i];
@@ -186,7 +186,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 })
                 .collect();
             if let Some((tp, prev)) = &sec.prev {
-                let h = frame.t_s - tp;
+                let h = frame.t_s() - tp;
                 for i in 0..n {
                     for a in 0..3 {
                         // Trapezoidal rule.
@@ -199,7 +199,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     sec.sum[i][a] += corrected[i][a];
                 }
             }
-            sec.prev = Some((frame.t_s, corrected));
+            sec.prev = Some((frame.t_s(), corrected));
         }
         frames += 1;
         if frames.is_multiple_of(65_536) {

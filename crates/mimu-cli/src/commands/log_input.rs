@@ -28,6 +28,16 @@ pub struct LogArgs {
     /// (default 2.5 grid periods); beyond it the IMU is invalid there, never invented.
     #[arg(long)]
     pub max_gap_ms: Option<f64>,
+    /// Unit of a CSV's time column (s, ms, us, ns), overriding the header. Without it the unit
+    /// is the header's (`t [ns]`, `t_ns`, `(s)`, a units row), else decided from the values of
+    /// the whole column: a fraction means s, whole numbers above 1e15 ns; `mimu info` says which.
+    #[arg(long, value_name = "UNIT")]
+    pub time_unit: Option<mimu_io::table::units::TimeUnit>,
+    /// IMUs whose stamps agree within this many ms (default: 5 % of the median sample interval)
+    /// share stamps: their frames are taken as they are, every message kept, no interpolation.
+    /// Otherwise (or with --rate-hz / --max-gap-ms) they are put on a common time grid.
+    #[arg(long, value_name = "MS")]
+    pub sync_tolerance_ms: Option<f64>,
 }
 
 fn parse_unit(s: &str) -> Result<GyroUnit, String> {
@@ -63,10 +73,17 @@ impl LogArgs {
         {
             bail!("--max-gap-ms {g} ms must be positive");
         }
+        if let Some(g) = self.sync_tolerance_ms
+            && !(g.is_finite() && g >= 0.0)
+        {
+            bail!("--sync-tolerance-ms {g} ms must be zero or positive");
+        }
         Ok(ReadOptions {
             gyro_unit: self.gyro_unit,
             rate_hz: self.rate_hz,
             max_gap_s: self.max_gap_ms.map(|g| g * 1e-3),
+            time_unit: self.time_unit,
+            sync_tolerance_s: self.sync_tolerance_ms.map(|g| g * 1e-3),
         })
     }
 

@@ -209,6 +209,8 @@ fn kalman_sized<const S: usize>(
 /// A log in memory: time, and per frame each IMU's raw rate (log unit, sensor frame) and
 /// validity.
 pub struct Loaded {
+    /// The first frame's stamp [ns] (`t_s` counts from it).
+    pub t0_ns: i64,
     /// Time of each frame, s.
     pub t_s: Vec<f64>,
     /// Raw rates, `[frame][imu]`.
@@ -227,6 +229,7 @@ impl Loaded {
         let meta = reader.meta().clone();
         let mut frame = Frame::for_meta(&meta);
         let mut out = Loaded {
+            t0_ns: 0,
             t_s: Vec::new(),
             gyro: Vec::new(),
             valid: Vec::new(),
@@ -234,7 +237,11 @@ impl Loaded {
             imu_count: meta.imu_count,
         };
         while reader.next_frame(&mut frame)? {
-            out.t_s.push(frame.t_s);
+            if out.t_s.is_empty() {
+                out.t0_ns = frame.t_ns;
+            }
+            // from integer stamps: an epoch stamp as f64 seconds would lose 0.24 us
+            out.t_s.push((frame.t_ns - out.t0_ns) as f64 * 1e-9);
             out.gyro.push(frame.gyro.clone());
             out.valid.push(frame.valid.clone());
         }

@@ -50,8 +50,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut frame = Frame::for_meta(&meta);
     let (mut t_first, mut t_last) = (None, 0.0);
     while reader.next_frame(&mut frame)? {
-        t_first.get_or_insert(frame.t_s);
-        t_last = frame.t_s;
+        t_first.get_or_insert(frame.t_s());
+        t_last = frame.t_s();
     }
     let t0 = t_first.context("the log has no frames")?;
     let span = t_last - t0;
@@ -116,7 +116,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // Pass 2: the values.
     let mut reader = args.log.open()?;
     while reader.next_frame(&mut frame)? {
-        let t = frame.t_s - t0;
+        let t = frame.t_s() - t0;
         for i in 0..meta.imu_count {
             if !frame.valid[i] {
                 continue;

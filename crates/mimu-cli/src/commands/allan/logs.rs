@@ -4,7 +4,7 @@ use std::path::Path;
 
 use anyhow::bail;
 use mimu_allan::input::{Channel, Table, rate_contradicts};
-use mimu_io::per_imu::{PerImuCsv, SampleStream};
+use mimu_io::per_imu::SampleStream;
 
 /// Intervals longer than this many median intervals are gaps (mimu-io's own gap bound for its
 /// grid is 2.5 periods).
@@ -22,14 +22,225 @@ pub enum OnGap {
     Longest,
 }
 
-/// Reads one single-IMU stream with nanosecond stamps (a ROS-style `t,gx,gy,gz[,ax,ay,az]` or
-/// EuRoC CSV, or an MCAP IMU topic; rad/s and m/s^2) sample by sample, as they are: putting them on a grid would interpolate,
-/// and interpolation lowers white noise, so the ARW would read low.
-///
-/// A gap is an interval over 2.5 median intervals: an error, or with [`OnGap::Longest`] the
-/// longest stretch between gaps is kept (with a note). The rate is the mean rate of the
-/// samples kept (or `rate_hz`, which must agree with it within 1 %). Intervals over 1.5 median
-/// intervals (likely missed samples) are counted in a note.
+/// Gaps and likely missed samples of a stamped series, found as it is read (memory: the gaps,
+/// not the stamps). The median interval is that of the first 1024 intervals.
+struct GapTracker {
+    n: usize,
+    first_ns: i64,
+    prev_ns: i64,
+    probe: Vec<Interval>,
+    median_ns: Option<i64>,
+    gaps: Vec<Interval>,
+    missed: Vec<usize>,
+}
+
+/// The interval ending at sample `k` (0-based), from `prev_ns` to `t_ns`, on line `line`.
+#[derive(Debug, Clone, Copy)]
+struct Interval {
+    k: usize,
+    prev_ns: i64,
+    t_ns: i64,
+    line: u64,
+}
+
+impl Interval {
+    fn ns(&self) -> i64 {
+        self.t_ns - self.prev_ns
+    }
+}
+
+const MEDIAN_PROBE: usize = 1024;
+
+impl GapTracker {
+    fn new() -> Self {
+        GapTracker {
+            n: 0,
+            first_ns: 0,
+            prev_ns: 0,
+            probe: Vec::new(),
+            median_ns: None,
+            gaps: Vec::new(),
+            missed: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, t_ns: i64, line: u64) {
+        if self.n == 0 {
+            self.first_ns = t_ns;
+        } else {
+            let iv = Interval {
+                k: self.n,
+                prev_ns: self.prev_ns,
+                t_ns,
+                line,
+            };
+            match self.median_ns {
+                Some(m) => self.classify(iv, m),
+                None => {
+                    self.probe.push(iv);
+                    if self.probe.len() == MEDIAN_PROBE {
+                        self.settle();
+                    }
+                }
+            }
+        }
+        self.prev_ns = t_ns;
+        self.n += 1;
+    }
+
+    fn classify(&mut self, iv: Interval, median: i64) {
+        let d = iv.ns() as f64;
+        if d > GAP_PERIODS * median as f64 {
+            self.gaps.push(iv);
+        } else if d > MISSED_PERIODS * median as f64 {
+            self.missed.push(iv.k);
+        }
+    }
+
+    fn settle(&mut self) {
+        if self.median_ns.is_some() || self.probe.is_empty() {
+            return;
+        }
+        let mut d: Vec<i64> = self.probe.iter().map(Interval::ns).collect();
+        let mid = d.len() / 2;
+        let m = *d.select_nth_unstable(mid).1;
+        self.median_ns = Some(m);
+        for iv in std::mem::take(&mut self.probe) {
+            self.classify(iv, m);
+        }
+    }
+}
+
+/// Where a stamped series is analysed: the samples `[lo, hi)` and their rate.
+struct Stretch {
+    lo: usize,
+    hi: usize,
+    rate_hz: f64,
+}
+
+/// Applies the gap rule to a stamped series: a gap (an interval over 2.5 median intervals) is
+/// an error naming it (file line when known), or with [`OnGap::Longest`] the longest stretch
+/// between gaps is kept (with a note). The rate is the mean rate of the samples kept, from
+/// integer stamps (or `rate_hz`, which must agree with it within 1 %). Intervals over 1.5
+/// median intervals (likely missed samples) are counted in a note.
+fn stretch(
+    path: &Path,
+    mut g: GapTracker,
+    rate_hz: Option<f64>,
+    on_gap: OnGap,
+) -> anyhow::Result<Stretch> {
+    g.settle();
+    let n = g.n;
+    if n < 3 {
+        bail!("{}: {n} sample(s): too short for any tau", path.display());
+    }
+    let median = g.median_ns.unwrap_or(1).max(1) as f64;
+    let from_start = |t_ns: i64| (t_ns - g.first_ns) as f64 * 1e-9;
+    let describe = |iv: &Interval| {
+        let at = if iv.line > 0 {
+            format!("line {}, ", iv.line)
+        } else {
+            String::new()
+        };
+        format!(
+            "{at}{:.4} s ({:.1} median intervals) after sample {} (t = {:.6} s from the start)",
+            iv.ns() as f64 * 1e-9,
+            iv.ns() as f64 / median,
+            iv.k,
+            from_start(iv.prev_ns)
+        )
+    };
+    let (lo, hi, t_lo, t_hi) = if g.gaps.is_empty() {
+        (0, n, g.first_ns, g.prev_ns)
+    } else {
+        if on_gap == OnGap::Error {
+            let widest = g.gaps.iter().max_by_key(|iv| iv.ns()).unwrap_or(&g.gaps[0]);
+            let at = if widest.line > 0 {
+                format!("{}:line {}: a gap", path.display(), widest.line)
+            } else {
+                format!("{}: a gap", path.display())
+            };
+            bail!(
+                "{at}: {} gap(s), the widest {}: Allan deviations need a continuous log (--on-gap longest analyses the longest stretch between gaps)",
+                g.gaps.len(),
+                describe(widest)
+            );
+        }
+        // stretches between gaps: [start sample, end sample), start stamp, end stamp
+        let mut best = (0usize, 0usize, 0i64, 0i64);
+        let (mut start, mut t_start) = (0usize, g.first_ns);
+        for iv in g.gaps.iter().chain(std::iter::once(&Interval {
+            k: n,
+            prev_ns: g.prev_ns,
+            t_ns: g.prev_ns,
+            line: 0,
+        })) {
+            if iv.k - start > best.1 - best.0 {
+                best = (start, iv.k, t_start, iv.prev_ns);
+            }
+            start = iv.k;
+            t_start = iv.t_ns;
+        }
+        let (lo, hi, t_lo, t_hi) = best;
+        eprintln!(
+            "note: {}: {} gap(s) (the first {}); analysing the longest stretch without one: samples {}..{} ({} samples, t = {:.3} .. {:.3} s from the start)",
+            path.display(),
+            g.gaps.len(),
+            describe(&g.gaps[0]),
+            lo + 1,
+            hi,
+            hi - lo,
+            from_start(t_lo),
+            from_start(t_hi)
+        );
+        (lo, hi, t_lo, t_hi)
+    };
+    if hi - lo < 3 {
+        bail!(
+            "{}: the longest stretch without a gap has {} samples",
+            path.display(),
+            hi - lo
+        );
+    }
+    let from_stamps = (hi - lo - 1) as f64 * 1e9 / (t_hi - t_lo) as f64;
+    let rate = match rate_hz {
+        Some(r) if rate_contradicts(r, from_stamps) => bail!(
+            "{}: --rate {r} Hz contradicts the time stamps ({from_stamps:.6} Hz over {} samples)",
+            path.display(),
+            hi - lo
+        ),
+        Some(r) => r,
+        None => from_stamps,
+    };
+    let missed = g.missed.iter().filter(|&&k| k > lo && k < hi).count();
+    if missed > 0 {
+        eprintln!(
+            "note: {}: {missed} of {} intervals exceed {MISSED_PERIODS} median intervals (missed samples or stamp jitter); the samples are analysed as evenly spaced at {rate:.4} Hz",
+            path.display(),
+            hi - lo - 1
+        );
+    }
+    Ok(Stretch {
+        lo,
+        hi,
+        rate_hz: rate,
+    })
+}
+
+/// Channels of `cols` cut to the stretch `s`.
+fn cut(cols: Vec<Channel>, s: &Stretch) -> Vec<Channel> {
+    cols.into_iter()
+        .map(|mut c| {
+            c.samples.truncate(s.hi);
+            c.samples.drain(..s.lo);
+            c
+        })
+        .collect()
+}
+
+/// Reads one single-IMU stream with nanosecond stamps (an MCAP IMU topic; rad/s and m/s^2)
+/// sample by sample, as they are: putting them on a grid would interpolate, and interpolation
+/// lowers white noise, so the ARW would read low. Gaps and the rate as in [`stretch`].
 pub(super) fn read_stream(
     path: &Path,
     prefix: Option<&str>,
@@ -43,124 +254,143 @@ pub(super) fn read_stream(
     };
     let path = path_owned.as_path();
     let accel = stream.has_accel();
-    let mut cols: Vec<Vec<f64>> = vec![Vec::new(); if accel { 6 } else { 3 }];
-    let mut stamps: Vec<i64> = Vec::new();
+    let gyro_unit = stream.gyro_unit().to_string();
+    let names = ["gx", "gy", "gz", "ax", "ay", "az"];
+    let mut cols: Vec<Channel> = (0..if accel { 6 } else { 3 })
+        .map(|k| Channel {
+            name: match prefix {
+                Some(p) => format!("{p}_{}", names[k]),
+                None => names[k].to_string(),
+            },
+            unit: Some(if k < 3 {
+                gyro_unit.clone()
+            } else {
+                "m/s^2".into()
+            }),
+            assumed_unit: None,
+            samples: Vec::new(),
+        })
+        .collect();
+    let mut gaps = GapTracker::new();
     while let Some(s) = stream.next_sample()? {
-        stamps.push(s.t_ns);
+        gaps.add(s.t_ns, 0);
         for a in 0..3 {
-            cols[a].push(s.gyro[a]);
+            cols[a].samples.push(s.gyro[a]);
             if accel {
-                cols[3 + a].push(s.accel[a]);
+                cols[3 + a].samples.push(s.accel[a]);
             }
         }
     }
-    let n = stamps.len();
-    if n < 3 {
-        bail!("{}: {n} sample(s): too short for any tau", path.display());
-    }
-    let mut sorted: Vec<i64> = stamps.windows(2).map(|w| w[1] - w[0]).collect();
-    let mid = sorted.len() / 2;
-    let median = *sorted.select_nth_unstable(mid).1 as f64;
-    drop(sorted);
-    let at_s = |k: usize| (stamps[k] - stamps[0]) as f64 * 1e-9;
-    // gaps end at these sample indices
-    let gaps: Vec<usize> = (1..n)
-        .filter(|&k| (stamps[k] - stamps[k - 1]) as f64 > GAP_PERIODS * median)
-        .collect();
-    let (lo, hi) = if gaps.is_empty() {
-        (0, n)
-    } else {
-        let describe = |k: usize| {
-            format!(
-                "{:.4} s ({:.1} median intervals) after sample {} (t = {:.6} s from the start)",
-                (stamps[k] - stamps[k - 1]) as f64 * 1e-9,
-                (stamps[k] - stamps[k - 1]) as f64 / median,
-                k,
-                at_s(k - 1)
-            )
-        };
-        if on_gap == OnGap::Error {
-            let widest = gaps
-                .iter()
-                .copied()
-                .max_by_key(|&k| stamps[k] - stamps[k - 1])
-                .unwrap_or(gaps[0]);
-            bail!(
-                "{}: {} gap(s), the widest {}: Allan deviations need a continuous log (--on-gap longest analyses the longest stretch between gaps)",
-                path.display(),
-                gaps.len(),
-                describe(widest)
-            );
+    let s = stretch(path, gaps, rate_hz, on_gap)?;
+    Ok(Table {
+        channels: cut(cols, &s),
+        rate_hz: s.rate_hz,
+    })
+}
+
+/// Reads a text log through mimu-io's one table reader: a CSV from any tool (separator, BOM,
+/// quotes, units in the header or a units row; see `mimu_io::table`), or plain numbers one per
+/// line. Every column but the time is a channel (`columns` picks and orders them; the others
+/// are not parsed). With a time column, its integer-ns stamps give the rate and the gaps (as in
+/// [`stretch`]); without one, `rate_hz` is needed. A gyro or accelerometer column without a
+/// unit gets the unit mimu-io assumes for the file's layout, with a note.
+pub(super) fn read_csv(
+    path: &Path,
+    rate_hz: Option<f64>,
+    columns: Option<&[String]>,
+    time_unit: Option<mimu_io::table::units::TimeUnit>,
+    on_gap: OnGap,
+) -> anyhow::Result<Table> {
+    use mimu_io::table::names::{Quantity, Role};
+    use mimu_io::table::{TableOptions, TableReader, TimeSource};
+    let mut t = TableReader::open(path, &TableOptions { time_unit })?;
+    let header: Vec<mimu_io::table::Column> = t.columns().to_vec();
+    let is_time = |c: &mimu_io::table::Column| matches!(c.role, Role::Time(_));
+    let wanted: Vec<usize> = match columns {
+        Some(names) => {
+            let mut v = Vec::new();
+            for want in names {
+                match header.iter().position(|c| &c.name == want) {
+                    Some(k) => v.push(k),
+                    None => bail!(
+                        "{}:line {}: no column '{want}' (the header has: {})",
+                        path.display(),
+                        t.header_line(),
+                        header
+                            .iter()
+                            .map(|c| c.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                }
+            }
+            v
         }
-        let bounds: Vec<usize> = std::iter::once(0)
-            .chain(gaps.iter().copied())
-            .chain(std::iter::once(n))
-            .collect();
-        let (lo, hi) = bounds
-            .windows(2)
-            .map(|w| (w[0], w[1]))
-            .max_by_key(|(a, b)| b - a)
-            .unwrap_or((0, n));
-        eprintln!(
-            "note: {}: {} gap(s) (the first {}); analysing the longest stretch without one: samples {}..{} ({} samples, t = {:.3} .. {:.3} s from the start)",
-            path.display(),
-            gaps.len(),
-            describe(gaps[0]),
-            lo + 1,
-            hi,
-            hi - lo,
-            at_s(lo),
-            at_s(hi - 1)
-        );
-        (lo, hi)
+        None => (0..header.len())
+            .filter(|&k| !is_time(&header[k]))
+            .collect(),
     };
-    if hi - lo < 3 {
-        bail!(
-            "{}: the longest stretch without a gap has {} samples",
-            path.display(),
-            hi - lo
-        );
+    if wanted.is_empty() {
+        bail!("{}: no channel columns besides the time", path.display());
     }
-    let from_stamps = (hi - lo - 1) as f64 / ((stamps[hi - 1] - stamps[lo]) as f64 * 1e-9);
-    let rate = match rate_hz {
-        Some(r) if rate_contradicts(r, from_stamps) => bail!(
-            "{}: --rate {r} Hz contradicts the time stamps ({from_stamps:.6} Hz over {} samples)",
-            path.display(),
-            hi - lo
-        ),
-        Some(r) => r,
-        None => from_stamps,
-    };
-    let missed = (lo + 1..hi)
-        .filter(|&k| (stamps[k] - stamps[k - 1]) as f64 > MISSED_PERIODS * median)
-        .count();
-    if missed > 0 {
-        eprintln!(
-            "note: {}: {missed} of {} intervals exceed {MISSED_PERIODS} median intervals (missed samples or stamp jitter); the samples are analysed as evenly spaced at {rate:.4} Hz",
-            path.display(),
-            hi - lo - 1
-        );
-    }
-    let names = ["gx", "gy", "gz", "ax", "ay", "az"];
-    let channels = cols
-        .into_iter()
-        .enumerate()
-        .map(|(k, mut samples)| {
-            samples.truncate(hi);
-            samples.drain(..lo);
+    let assumed = mimu_io::csv_array::assumed_gyro_unit(&header, t.setting("gyro_unit"));
+    let mut cols: Vec<Channel> = wanted
+        .iter()
+        .map(|&k| {
+            let c = &header[k];
+            let unit = c
+                .unit
+                .map(|u| u.to_string())
+                .or_else(|| c.unit_text.clone());
+            let assumed_unit = match (&unit, c.role) {
+                (None, Role::Channel { quantity, .. }) => Some(match quantity {
+                    Quantity::Gyro => assumed.to_string(),
+                    Quantity::Accel => "m/s^2".to_string(),
+                }),
+                _ => None,
+            };
             Channel {
-                name: match prefix {
-                    Some(p) => format!("{p}_{}", names[k]),
-                    None => names[k].to_string(),
-                },
-                unit: Some(if k < 3 { "rad/s" } else { "m/s^2" }.to_string()),
-                samples,
+                name: c.name.clone(),
+                unit,
+                assumed_unit,
+                samples: Vec::new(),
             }
         })
         .collect();
+    let stamped = !matches!(t.time_source(), TimeSource::None);
+    let mut gaps = GapTracker::new();
+    while t.next_row()? {
+        if let Some(ns) = t.t_ns()? {
+            gaps.add(ns, t.line_no());
+        }
+        for (c, &k) in cols.iter_mut().zip(&wanted) {
+            c.samples.push(t.required(k)?);
+        }
+    }
+    if !stamped {
+        let Some(rate) = rate_hz else {
+            bail!(
+                "{}: {}",
+                path.display(),
+                if t.is_plain() {
+                    "plain text needs --rate HZ"
+                } else {
+                    "no time column: give --rate HZ"
+                }
+            );
+        };
+        if cols[0].samples.is_empty() {
+            bail!("{}: no data rows", path.display());
+        }
+        return Ok(Table {
+            channels: cols,
+            rate_hz: rate,
+        });
+    }
+    let s = stretch(path, gaps, rate_hz, on_gap)?;
     Ok(Table {
-        channels,
-        rate_hz: rate,
+        channels: cut(cols, &s),
+        rate_hz: s.rate_hz,
     })
 }
 
@@ -172,9 +402,6 @@ pub(super) type NamedStream = (Option<String>, Box<dyn SampleStream>);
 /// [`first_stamp_is_whole`]), or every IMU topic of an MCAP file. `None` for any other input.
 pub(super) fn stamped_streams(path: &Path) -> anyhow::Result<Option<Vec<NamedStream>>> {
     let streams: Vec<Box<dyn SampleStream>> = match mimu_io::detect(path) {
-        Ok(mimu_io::Format::RosCsv | mimu_io::Format::Euroc) if first_stamp_is_whole(path) => {
-            vec![Box::new(PerImuCsv::open(path)?)]
-        }
         Ok(mimu_io::Format::Mcap) => mimu_io::mcap_imu::open_topics(path)?,
         _ => return Ok(None),
     };
@@ -190,33 +417,13 @@ pub(super) fn stamped_streams(path: &Path) -> anyhow::Result<Option<Vec<NamedStr
     ))
 }
 
-/// True when the first data row of a per-IMU CSV in mimu-io's ROS or EuRoC layout
-/// (`t,gx,gy,gz[,ax,ay,az]`) has a whole number of nanoseconds as its stamp (no `.` or
-/// exponent). The same header with `t` in seconds is this command's own CSV.
-fn first_stamp_is_whole(path: &Path) -> bool {
-    use std::io::BufRead as _;
-    let Ok(f) = std::fs::File::open(path) else {
-        return false;
-    };
-    let mut header_seen = false;
-    for line in std::io::BufReader::new(f).lines().map_while(Result::ok) {
-        let l = line.trim();
-        if l.is_empty() || (l.starts_with('#') && header_seen) {
-            continue;
-        }
-        if !header_seen {
-            header_seen = true;
-            continue;
-        }
-        let t = l.split(',').next().unwrap_or("").trim();
-        return !t.is_empty() && t.bytes().all(|b| b.is_ascii_digit());
-    }
-    false
-}
-
-pub(super) fn is_other_format(e: &mimu_allan::AllanError) -> bool {
-    matches!(e, mimu_allan::AllanError::Input { reason, .. }
-        if reason.contains("not UTF-8") || reason.contains("needs a header row"))
+/// True for the binary log formats of mimu-io whose IMUs share one clock (read by
+/// [`read_log`]).
+pub(super) fn is_framed_binary(path: &Path) -> bool {
+    matches!(
+        mimu_io::detect(path),
+        Ok(mimu_io::Format::MimuLog | mimu_io::Format::OpenShoe)
+    )
 }
 
 /// Reads the other log formats of mimu-io (the binary mimu log and OpenShoe packets, whose IMUs
@@ -247,7 +454,7 @@ pub(super) fn read_log(
                     .get(i)
                     .cloned()
                     .unwrap_or_else(|| i.to_string()),
-                frame.t_s
+                frame.t_s()
             );
         }
         for i in 0..n_imu {
@@ -259,9 +466,9 @@ pub(super) fn read_log(
             }
         }
         if count == 0 {
-            t_first = frame.t_s;
+            t_first = frame.t_s();
         }
-        t_last = frame.t_s;
+        t_last = frame.t_s();
         count += 1;
     }
     let rate = match (rate_hz, meta.nominal_rate_hz) {
@@ -290,6 +497,7 @@ pub(super) fn read_log(
         channels.push(mimu_allan::input::Channel {
             name,
             unit: Some(unit),
+            assumed_unit: None,
             samples,
         });
     }

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use mimu_allan::fit::{self, NoiseTerms, Term, TermUnits};
-use mimu_allan::input::{Channel, pick_named, read_table_columns};
+use mimu_allan::input::{Channel, pick_named};
 use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many};
 use serde_json::{Value, json};
 
@@ -16,7 +16,7 @@ use crate::plot::allan::{AllanSeries, plot_allan};
 
 mod logs;
 pub use logs::OnGap;
-use logs::{is_other_format, read_log, read_stream, stamped_streams};
+use logs::{is_framed_binary, read_csv, read_log, read_stream, stamped_streams};
 
 /// Arguments of `mimu allan`.
 #[derive(Debug, clap::Args)]
@@ -58,6 +58,11 @@ pub struct Args {
     /// intervals): `error`, or analyse the `longest` stretch without one.
     #[arg(long, value_enum, default_value = "error")]
     pub on_gap: OnGap,
+    /// Unit of a CSV's time column (s, ms, us, ns), overriding the header. Without it the unit
+    /// is the header's (`t [ns]`, `t_ns`, `(s)`, a units row), else decided from the values of
+    /// the column: a fraction means s, whole numbers above 1e15 ns.
+    #[arg(long, value_name = "UNIT")]
+    pub time_unit: Option<mimu_io::table::units::TimeUnit>,
     /// Write the results as JSON to PATH (`-` for stdout, which then replaces the table).
     #[arg(long, value_name = "PATH")]
     pub json: Option<PathBuf>,
@@ -226,18 +231,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 .collect::<anyhow::Result<Vec<_>>>()?,
             false,
         ),
-        None => match read_table_columns(&args.input, args.rate, columns) {
-            Ok(t) => (vec![t], true),
-            // not plain text or a headed CSV: one of the log formats mimu-io reads
-            Err(e) if is_other_format(&e) => (
-                vec![
-                    read_log(&args.input, args.rate)
-                        .with_context(|| format!("{e}; nor is it a log format mimu-io reads"))?,
-                ],
-                false,
-            ),
-            Err(e) => return Err(e.into()),
-        },
+        None if is_framed_binary(&args.input) => (vec![read_log(&args.input, args.rate)?], false),
+        None => (
+            vec![read_csv(
+                &args.input,
+                args.rate,
+                columns,
+                args.time_unit,
+                args.on_gap,
+            )?],
+            true,
+        ),
     };
     let kalibr_rate_hz = tables[0].rate_hz;
     let mut channels: Vec<(Channel, f64)> = tables
@@ -280,6 +284,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     let mut names = Vec::new();
     let mut phases = Vec::new();
+    let mut assumed = Vec::new();
     for (ch, rate_hz) in channels {
         let default_unit = if args.data == DataKind::Rate {
             "deg/s"
@@ -296,16 +301,27 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 ch.name
             );
         }
-        let unit = ch
-            .unit
-            .clone()
-            .or_else(|| given.map(str::to_string))
-            .unwrap_or_else(|| default_unit.to_string());
+        let unit = match (&ch.unit, given, &ch.assumed_unit) {
+            (Some(u), _, _) => u.clone(),
+            (None, Some(g), _) => g.to_string(),
+            (None, None, Some(a)) => {
+                assumed.push(format!("'{}' in {a}", ch.name));
+                a.clone()
+            }
+            (None, None, None) => default_unit.to_string(),
+        };
         let samples = ch.samples.len();
         let phase = Phase::new(ch.samples, args.data, rate_hz)
             .with_context(|| format!("{}: channel '{}'", args.input.display(), ch.name))?;
         names.push((ch.name, unit, samples));
         phases.push(phase);
+    }
+    if !assumed.is_empty() {
+        eprintln!(
+            "note: {}: the header states no unit for {}: assumed for this layout (--unit NAME=UNIT sets it)",
+            args.input.display(),
+            assumed.join(", ")
+        );
     }
     let opts = Options {
         deviations: args.dev.0.clone(),

@@ -1,0 +1,627 @@
+//! [`TableReader`]: the one streaming reader of tabular text logs. Every command's CSV input goes
+//! through it: the IMU frame and sample readers, `mimu allan`, `mimu filter` and the truth of
+//! `mimu compare`.
+use std::collections::VecDeque;
+use std::ops::Range;
+use std::path::Path;
+
+use super::dialect::{Separator, cell_text, split, strip_bom};
+use super::names::{Role, TimeKind, role_of};
+use super::time::{Decimal, TimeBasis, decide_unit};
+use super::units::{TimeUnit, Unit, parse_unit, split_name_unit};
+use crate::error::{Error, Reason, Result};
+use crate::text::{LineReader, comment_setting};
+
+/// Data rows looked at to decide a time column's unit when nothing states it (every later row
+/// is checked against the decision).
+pub const TIME_PROBE_ROWS: usize = 4096;
+
+/// Options of [`TableReader::open`].
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct TableOptions {
+    /// The unit of the time column, overriding what the header states or the values suggest.
+    pub time_unit: Option<TimeUnit>,
+}
+
+/// One column of a table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Column {
+    /// The name as written, without its unit.
+    pub name: String,
+    /// The unit text the header (or a units row) gives, if any.
+    pub unit_text: Option<String>,
+    /// That unit, if mimu knows it.
+    pub unit: Option<Unit>,
+    /// What the column holds.
+    pub role: Role,
+}
+
+/// How the time of a row is read.
+#[derive(Debug, Clone, PartialEq)]
+pub enum TimeSource {
+    /// One column in a unit.
+    Column {
+        /// 0-based column.
+        index: usize,
+        /// Its unit.
+        unit: TimeUnit,
+        /// How the unit was decided.
+        basis: TimeBasis,
+    },
+    /// A ROS stamp split in two integer columns, seconds and nanoseconds.
+    SecNanosec {
+        /// 0-based column of the seconds.
+        sec: usize,
+        /// 0-based column of the nanoseconds.
+        nanosec: usize,
+    },
+    /// No time column.
+    None,
+}
+
+impl TimeSource {
+    /// A sentence for `mimu info`: which column, which unit, and why.
+    pub fn describe(&self, columns: &[Column]) -> String {
+        match self {
+            TimeSource::Column { index, unit, basis } => {
+                format!("column `{}` in {unit} ({basis})", columns[*index].name)
+            }
+            TimeSource::SecNanosec { sec, nanosec } => format!(
+                "columns `{}` [s] + `{}` [ns] (a split ROS stamp)",
+                columns[*sec].name, columns[*nanosec].name
+            ),
+            TimeSource::None => "no time column".to_string(),
+        }
+    }
+}
+
+/// A streaming reader of a CSV-like text table: the header (names, units, roles), the dialect,
+/// the time column read exactly as integer nanoseconds, and rows one at a time with typed
+/// errors naming the file, line and column. Memory is one line (plus, while a time unit is
+/// decided from the values, the first [`TIME_PROBE_ROWS`] lines).
+///
+/// Rules:
+/// - separators: comma, semicolon (with `,` decimals allowed), tab or blanks; a UTF-8 BOM, CRLF
+///   line ends and quoted cells are accepted;
+/// - lines starting with `#` are comments (`# key=value` before the header are settings, see
+///   [`TableReader::settings`]), except a `#`-prefixed header such as EuRoC's `#timestamp [ns],...`;
+/// - a row of units may follow the header (every cell a unit or empty);
+/// - a file of numbers without a header is one column named `value` (plain text);
+/// - time must strictly increase; every row has the header's number of cells.
+///
+/// # Examples
+/// ```
+/// use mimu_io::table::{TableReader, TableOptions};
+/// let path = std::env::temp_dir().join(format!("mimu-table-doc-{}.csv", std::process::id()));
+/// std::fs::write(&path, "\u{feff}t;gx [deg/s];gy\r\n0;1,5;2\r\n0.01;3;4\r\n").unwrap();
+/// let mut t = TableReader::open(&path, &TableOptions::default()).unwrap();
+/// assert_eq!(t.columns()[1].name, "gx");
+/// assert!(t.next_row().unwrap());
+/// assert_eq!(t.t_ns().unwrap(), Some(0));
+/// assert_eq!(t.number(1).unwrap(), Some(1.5));
+/// assert!(t.next_row().unwrap());
+/// assert_eq!(t.t_ns().unwrap(), Some(10_000_000));
+/// assert!(!t.next_row().unwrap());
+/// std::fs::remove_file(path).unwrap();
+/// ```
+pub struct TableReader {
+    lines: LineReader,
+    separator: Separator,
+    columns: Vec<Column>,
+    settings: Vec<(String, String)>,
+    time: TimeSource,
+    plain: bool,
+    /// lines read ahead (while deciding the time unit), replayed first
+    ahead: VecDeque<(u64, Vec<u8>)>,
+    line: Vec<u8>,
+    line_no: u64,
+    cells: Vec<Range<usize>>,
+    last_t_ns: Option<i64>,
+    header_line: u64,
+    /// how the time unit was decided from values: re-checked on every row
+    check_integral: bool,
+    rows: u64,
+}
+
+impl TableReader {
+    /// Opens `path` and reads its header (and, if needed, the rows that decide the time unit).
+    pub fn open(path: &Path, options: &TableOptions) -> Result<Self> {
+        let mut lines = LineReader::open(path)?;
+        let mut settings = Vec::new();
+        let mut any = false;
+        let header: Vec<u8>;
+        let header_line;
+        loop {
+            if !lines.advance()? {
+                return Err(lines.error(if any { Reason::NoData } else { Reason::Empty }));
+            }
+            any = true;
+            let raw = lines.current();
+            let line = if lines.line_no() == 1 {
+                strip_bom(raw)
+            } else {
+                raw
+            };
+            let trimmed = line.trim_ascii();
+            if trimmed.is_empty() {
+                continue;
+            }
+            if trimmed[0] == b'#' {
+                if let Some((k, v)) = comment_setting(trimmed) {
+                    settings.push((k.to_string(), v.to_string()));
+                    continue;
+                }
+                // a `#`-prefixed header (EuRoC) names a time or channel column
+                let text = String::from_utf8_lossy(&trimmed[1..]).into_owned();
+                let sep = Separator::detect(&text);
+                let mut cells = Vec::new();
+                split(text.as_bytes(), sep, &mut cells);
+                let names_a_column = cells.len() > 1
+                    && cells.iter().any(|r| {
+                        let (n, _) = split_name_unit(&cell_text(text.as_bytes(), r.clone()));
+                        !matches!(role_of(&n), Role::Other)
+                    });
+                if !names_a_column {
+                    continue;
+                }
+            }
+            header = trimmed.to_vec();
+            header_line = lines.line_no();
+            break;
+        }
+        let text = String::from_utf8(header.clone()).map_err(|_| {
+            Error::content(
+                path,
+                crate::Location::Line(header_line),
+                Reason::BadHeader("not UTF-8 text".into()),
+            )
+        })?;
+        let separator = Separator::detect(&text);
+        let mut cells = Vec::new();
+        split(&header, separator, &mut cells);
+        let plain = cells
+            .iter()
+            .all(|r| Decimal::parse(&String::from_utf8_lossy(&header[r.clone()]), false).is_some());
+        let mut reader = TableReader {
+            lines,
+            separator,
+            columns: Vec::new(),
+            settings,
+            time: TimeSource::None,
+            plain,
+            ahead: VecDeque::new(),
+            line: Vec::new(),
+            line_no: 0,
+            cells: Vec::new(),
+            last_t_ns: None,
+            header_line,
+            check_integral: false,
+            rows: 0,
+        };
+        if plain {
+            if cells.len() != 1 {
+                return Err(reader.error_at(
+                    header_line,
+                    Reason::BadHeader(
+                        "a CSV needs a header row naming its columns (the first row is numbers)"
+                            .into(),
+                    ),
+                ));
+            }
+            reader.columns.push(Column {
+                name: "value".into(),
+                unit_text: None,
+                unit: None,
+                role: Role::Other,
+            });
+            reader.ahead.push_back((header_line, header));
+            return Ok(reader);
+        }
+        for r in &cells {
+            let (name, unit_text) = split_name_unit(&cell_text(&header, r.clone()));
+            if name.is_empty() {
+                return Err(reader.error_at(
+                    header_line,
+                    Reason::BadHeader(format!("column {} has no name", reader.columns.len() + 1)),
+                ));
+            }
+            let role = role_of(&name);
+            let unit = unit_text.as_deref().and_then(parse_unit);
+            reader.columns.push(Column {
+                name,
+                unit_text,
+                unit,
+                role,
+            });
+        }
+        reader.read_units_row()?;
+        reader.choose_time(header_line, options)?;
+        Ok(reader)
+    }
+
+    /// A row after the header whose every cell is a unit (or empty) gives the units.
+    fn read_units_row(&mut self) -> Result<()> {
+        loop {
+            if !self.lines.advance()? {
+                return Ok(());
+            }
+            let line = self.lines.current().trim_ascii().to_vec();
+            if line.is_empty() || line[0] == b'#' {
+                continue;
+            }
+            let no = self.lines.line_no();
+            split(&line, self.separator, &mut self.cells);
+            let texts: Vec<String> = self
+                .cells
+                .iter()
+                .map(|r| cell_text(&line, r.clone()))
+                .collect();
+            let is_units = texts.len() == self.columns.len()
+                && texts.iter().any(|t| !t.is_empty())
+                && texts.iter().all(|t| {
+                    let t = t.trim_matches(['[', ']', '(', ')']);
+                    t.is_empty() || parse_unit(t).is_some()
+                });
+            if !is_units {
+                self.ahead.push_back((no, line));
+                return Ok(());
+            }
+            for (c, t) in self.columns.iter_mut().zip(texts) {
+                let t = t.trim_matches(['[', ']', '(', ')']).to_string();
+                if t.is_empty() {
+                    continue;
+                }
+                let unit = parse_unit(&t);
+                if let Some(h) = c.unit
+                    && Some(h) != unit
+                {
+                    return Err(self.lines.error(Reason::BadHeader(format!(
+                        "column `{}` is in {h} by its header but {t} by the units row",
+                        c.name
+                    ))));
+                }
+                c.unit = unit;
+                c.unit_text = Some(t);
+            }
+            return Ok(());
+        }
+    }
+
+    fn choose_time(&mut self, header_line: u64, options: &TableOptions) -> Result<()> {
+        let find = |kind: TimeKind| self.columns.iter().position(|c| c.role == Role::Time(kind));
+        if let (Some(sec), Some(nanosec)) = (find(TimeKind::Sec), find(TimeKind::Nanosec)) {
+            self.time = TimeSource::SecNanosec { sec, nanosec };
+            return Ok(());
+        }
+        let best = self
+            .columns
+            .iter()
+            .enumerate()
+            .filter_map(|(k, c)| match c.role {
+                Role::Time(TimeKind::Stamp { rank }) => Some((rank, k)),
+                _ => None,
+            })
+            .min();
+        let Some((rank, index)) = best else {
+            return Ok(());
+        };
+        let col = &self.columns[index];
+        let stated = match (col.unit, &col.unit_text) {
+            (Some(Unit::Time(u)), _) => Some(u),
+            (None, None) => None,
+            (_, Some(t)) => {
+                return Err(self.error_at(
+                    header_line,
+                    Reason::BadHeader(format!(
+                        "time column `{}` has the unit `{t}`, not a time unit (s, ms, us, ns)",
+                        col.name
+                    )),
+                ));
+            }
+            (Some(u), None) => {
+                return Err(self.error_at(
+                    header_line,
+                    Reason::BadHeader(format!("time column `{}` in {u}", col.name)),
+                ));
+            }
+        };
+        // ROS stamps written by rostopic echo -p (`field.header.stamp`, `%time`) are ns
+        let ros_ns = rank == 0 || rank == 3;
+        let (unit, basis) = match (options.time_unit, stated) {
+            (Some(u), _) => (u, TimeBasis::Option),
+            (None, Some(u)) => (u, TimeBasis::Header),
+            (None, None) if ros_ns => (TimeUnit::Ns, TimeBasis::Name),
+            (None, None) => {
+                let (u, why) = self.probe_time_unit(index)?;
+                self.check_integral = u == TimeUnit::Ns;
+                (u, TimeBasis::Values(why))
+            }
+        };
+        if unit == TimeUnit::Ns {
+            self.check_integral = true;
+        }
+        self.time = TimeSource::Column { index, unit, basis };
+        Ok(())
+    }
+
+    /// Reads up to [`TIME_PROBE_ROWS`] data rows ahead and decides the unit of column `index`.
+    fn probe_time_unit(&mut self, index: usize) -> Result<(TimeUnit, String)> {
+        let mut values = Vec::new();
+        let mut k = 0;
+        while values.len() < TIME_PROBE_ROWS {
+            let (no, line) = if k < self.ahead.len() {
+                let (no, line) = &self.ahead[k];
+                (*no, line.clone())
+            } else {
+                if !self.lines.advance()? {
+                    break;
+                }
+                let line = self.lines.current().trim_ascii().to_vec();
+                let no = self.lines.line_no();
+                if line.is_empty() || line[0] == b'#' {
+                    continue;
+                }
+                self.ahead.push_back((no, line.clone()));
+                (no, line)
+            };
+            k += 1;
+            split(&line, self.separator, &mut self.cells);
+            let Some(r) = self.cells.get(index).cloned() else {
+                continue; // the row's cell count is reported when it is read
+            };
+            let text = String::from_utf8_lossy(&line[r]).into_owned();
+            let d = Decimal::parse(&text, self.separator.decimal_comma()).ok_or_else(|| {
+                self.error_at(
+                    no,
+                    Reason::NotANumber {
+                        column: index + 1,
+                        name: self.columns[index].name.clone(),
+                        cell: text.clone(),
+                    },
+                )
+            })?;
+            values.push(d);
+        }
+        if values.is_empty() {
+            return Err(self.error_at(self.lines.line_no(), Reason::NoData));
+        }
+        decide_unit(&values).map_err(|why| {
+            self.error_at(
+                self.ahead.front().map_or(0, |a| a.0),
+                Reason::Invalid(format!("time column `{}`: {why}", self.columns[index].name)),
+            )
+        })
+    }
+
+    fn error_at(&self, line: u64, reason: Reason) -> Error {
+        Error::content(self.lines.path(), crate::Location::Line(line), reason)
+    }
+
+    /// An error at the current row.
+    pub fn error(&self, reason: Reason) -> Error {
+        self.error_at(self.line_no, reason)
+    }
+
+    /// The file.
+    pub fn path(&self) -> &Path {
+        self.lines.path()
+    }
+
+    /// The columns, in file order.
+    pub fn columns(&self) -> &[Column] {
+        &self.columns
+    }
+
+    /// `# key=value` settings found before the header (`gyro_unit`, `rate_hz`, ...).
+    pub fn settings(&self) -> &[(String, String)] {
+        &self.settings
+    }
+
+    /// The value of setting `key`, if the file has it.
+    pub fn setting(&self, key: &str) -> Option<&str> {
+        self.settings
+            .iter()
+            .find(|(k, _)| k == key)
+            .map(|(_, v)| v.as_str())
+    }
+
+    /// How the time of a row is read.
+    pub fn time_source(&self) -> &TimeSource {
+        &self.time
+    }
+
+    /// The separator found.
+    pub fn separator(&self) -> Separator {
+        self.separator
+    }
+
+    /// True for a headerless file of numbers, one per line.
+    pub fn is_plain(&self) -> bool {
+        self.plain
+    }
+
+    /// The 1-based line of the header (of the first row for plain text).
+    pub fn header_line(&self) -> u64 {
+        self.header_line
+    }
+
+    /// The 1-based line of the current row.
+    pub fn line_no(&self) -> u64 {
+        self.line_no
+    }
+
+    /// Data rows read so far.
+    pub fn rows(&self) -> u64 {
+        self.rows
+    }
+
+    /// Bytes consumed so far.
+    pub fn bytes_read(&self) -> u64 {
+        self.lines.bytes_read()
+    }
+
+    /// Size of the file.
+    pub fn bytes_total(&self) -> u64 {
+        self.lines.bytes_total()
+    }
+
+    /// Moves to the next data row (`false` at the end). Checks the number of cells and that the
+    /// time increases.
+    pub fn next_row(&mut self) -> Result<bool> {
+        loop {
+            if let Some((no, line)) = self.ahead.pop_front() {
+                self.line = line;
+                self.line_no = no;
+            } else {
+                if !self.lines.advance()? {
+                    return Ok(false);
+                }
+                let cur = self.lines.current().trim_ascii();
+                if cur.is_empty() || cur[0] == b'#' {
+                    continue;
+                }
+                self.line.clear();
+                self.line.extend_from_slice(cur);
+                self.line_no = self.lines.line_no();
+            }
+            break;
+        }
+        if self.plain {
+            self.cells.clear();
+            self.cells.push(0..self.line.len());
+        } else {
+            split(&self.line, self.separator, &mut self.cells);
+            if self.cells.len() != self.columns.len() {
+                return Err(self.error(Reason::ColumnCount {
+                    expected: self.columns.len(),
+                    found: self.cells.len(),
+                }));
+            }
+        }
+        self.rows += 1;
+        if let Some(t) = self.read_time()? {
+            if let Some(prev) = self.last_t_ns
+                && t <= prev
+            {
+                return Err(self.error(Reason::NonMonotonicTime {
+                    previous_s: super::time::ns_to_s(prev),
+                    t_s: super::time::ns_to_s(t),
+                }));
+            }
+            self.last_t_ns = Some(t);
+        }
+        Ok(true)
+    }
+
+    fn decimal(&self, k: usize) -> Result<Decimal> {
+        let text = self.text(k);
+        Decimal::parse(text, self.separator.decimal_comma()).ok_or_else(|| {
+            self.error(Reason::NotANumber {
+                column: k + 1,
+                name: self.columns[k].name.clone(),
+                cell: shorten(text),
+            })
+        })
+    }
+
+    fn read_time(&self) -> Result<Option<i64>> {
+        let overflow = |k: usize| {
+            self.error(Reason::Invalid(format!(
+                "column {} (`{}`): `{}` is beyond the range of time stamps",
+                k + 1,
+                self.columns[k].name,
+                self.text(k)
+            )))
+        };
+        match &self.time {
+            TimeSource::None => Ok(None),
+            TimeSource::Column { index, unit, basis } => {
+                let d = self.decimal(*index)?;
+                if self.check_integral && !d.integral {
+                    return Err(self.error(Reason::Invalid(format!(
+                        "column {} (`{}`): `{}` has a fraction, but the column is whole nanoseconds ({basis})",
+                        index + 1,
+                        self.columns[*index].name,
+                        self.text(*index)
+                    ))));
+                }
+                d.to_ns(*unit).map(Some).ok_or_else(|| overflow(*index))
+            }
+            TimeSource::SecNanosec { sec, nanosec } => {
+                let s = self.decimal(*sec)?;
+                let n = self.decimal(*nanosec)?;
+                if !s.integral || !n.integral {
+                    return Err(self.error(Reason::Invalid(format!(
+                        "a split stamp (`{}`, `{}`) needs whole numbers",
+                        self.columns[*sec].name, self.columns[*nanosec].name
+                    ))));
+                }
+                let s = s.to_ns(TimeUnit::S).ok_or_else(|| overflow(*sec))?;
+                let n = n.to_ns(TimeUnit::Ns).ok_or_else(|| overflow(*nanosec))?;
+                Ok(Some(s.checked_add(n).ok_or_else(|| overflow(*sec))?))
+            }
+        }
+    }
+
+    /// The time of the current row in nanoseconds (`None` without a time column).
+    pub fn t_ns(&self) -> Result<Option<i64>> {
+        Ok(match &self.time {
+            TimeSource::None => None,
+            _ => self.last_t_ns,
+        })
+    }
+
+    /// The text of cell `k` of the current row.
+    pub fn text(&self, k: usize) -> &str {
+        self.cells
+            .get(k)
+            .and_then(|r| std::str::from_utf8(&self.line[r.clone()]).ok())
+            .unwrap_or("")
+    }
+
+    /// Cell `k` of the current row as a finite number; `None` when the cell is empty.
+    pub fn number(&self, k: usize) -> Result<Option<f64>> {
+        let text = self.text(k);
+        if text.is_empty() {
+            return Ok(None);
+        }
+        let parsed = if self.separator.decimal_comma() && text.contains(',') {
+            text.replace(',', ".").parse::<f64>()
+        } else {
+            text.parse::<f64>()
+        };
+        match parsed {
+            Ok(v) if v.is_finite() => Ok(Some(v)),
+            Ok(_) => Err(self.error(Reason::NotFinite {
+                column: k + 1,
+                name: self.columns[k].name.clone(),
+                cell: text.to_string(),
+            })),
+            Err(_) => Err(self.error(Reason::NotANumber {
+                column: k + 1,
+                name: self.columns[k].name.clone(),
+                cell: shorten(text),
+            })),
+        }
+    }
+
+    /// Cell `k` as a finite number; an empty cell is an error too.
+    pub fn required(&self, k: usize) -> Result<f64> {
+        self.number(k)?.ok_or_else(|| {
+            self.error(Reason::NotANumber {
+                column: k + 1,
+                name: self.columns[k].name.clone(),
+                cell: String::new(),
+            })
+        })
+    }
+}
+
+fn shorten(s: &str) -> String {
+    if s.chars().count() > 40 {
+        let cut: String = s.chars().take(40).collect();
+        format!("{cut}...")
+    } else {
+        s.to_string()
+    }
+}
