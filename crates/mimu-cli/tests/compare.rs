@@ -220,7 +220,10 @@ fn a_calibration_for_another_array_is_refused() {
         bad_truth.to_str().unwrap(),
     ]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("truth.csv:2"));
+    assert!(
+        String::from_utf8_lossy(&o.stderr)
+            .contains("truth.csv:line 2: 3 columns, the header has 4")
+    );
 }
 
 #[test]

@@ -55,6 +55,7 @@ pub struct ArrayCsvReader {
     stats: ReadStats,
     seen: Vec<[bool; 3]>,
     pending: Option<Frame>,
+    tally: crate::stream_stats::StreamStats,
 }
 
 /// Whether a header line names IMU columns this reader understands (a time or sample column
@@ -337,13 +338,20 @@ impl ArrayCsvReader {
         } else {
             Format::RosCsv
         };
+        let file_name = path
+            .file_name()
+            .map_or_else(String::new, |n| n.to_string_lossy().into_owned());
         let meta = LogMeta {
             format,
             imu_count,
             gyro_unit,
             accel_unit: any_accel.then_some(accel_unit),
             nominal_rate_hz: rate_hz,
-            imu_names: (0..imu_count).map(|i| format!("imu{i}")).collect(),
+            imu_names: if is_array {
+                (0..imu_count).map(|i| format!("imu{i}")).collect()
+            } else {
+                vec![file_name.clone()]
+            },
             time_note: Some(time_note),
             notes,
         };
@@ -359,6 +367,7 @@ impl ArrayCsvReader {
             stats: ReadStats::default(),
             seen: vec![[false; 3]; imu_count],
             pending: None,
+            tally: crate::stream_stats::StreamStats::new(&file_name),
             meta,
         };
         let mut first = Frame::for_meta(&reader.meta);
@@ -446,6 +455,7 @@ impl FrameReader for ArrayCsvReader {
             return Ok(false);
         }
         self.stats.frames += 1;
+        self.tally.add(frame.t_ns);
         let invalid = frame.valid.iter().filter(|v| !**v).count() as u64;
         self.stats.invalid += invalid;
         self.stats.exact += frame.valid.len() as u64 - invalid;
@@ -453,7 +463,9 @@ impl FrameReader for ArrayCsvReader {
     }
 
     fn stats(&self) -> ReadStats {
-        self.stats.clone()
+        let mut s = self.stats.clone();
+        s.streams = vec![self.tally.finished()];
+        s
     }
 
     fn bytes_read(&self) -> u64 {

@@ -16,7 +16,7 @@
 //!
 //! Everything is scored in deg/s.
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
@@ -36,7 +36,9 @@ pub struct Args {
     /// Calibration file (TOML) of the log's IMUs.
     #[arg(long)]
     pub calib: PathBuf,
-    /// True body rate (CSV `t,gx,gy,gz`, deg/s, body frame, e.g. from `mimu simulate`).
+    /// True body rate, body frame: a CSV with a time column and gyro columns found by name
+    /// (`t,gx,gy,gz` from `mimu simulate`, `t,ax,ay,az,wx,wy,wz`, ...) in their stated units.
+    /// Its times are the log's clock or seconds from the log's start (see `mimu_cli` docs).
     #[arg(long)]
     pub truth: Option<PathBuf>,
     /// N, the horizon of the UFIR methods (the Kalman filter's bandwidth is matched to it).
@@ -77,61 +79,6 @@ struct Score {
     delay_ms: f64,
     /// Measured CPU time per frame, ns.
     cpu_ns_per_frame: f64,
-}
-
-fn read_truth(path: &Path, t_s: &[f64]) -> anyhow::Result<Vec<[f64; 3]>> {
-    let text = std::fs::read_to_string(path).with_context(|| path.display().to_string())?;
-    let mut rows: Vec<(f64, [f64; 3])> = Vec::new();
-    let mut header = false;
-    for (no, line) in text.lines().enumerate() {
-        let line = line.trim();
-        if line.is_empty() || line.starts_with('#') {
-            continue;
-        }
-        if !header {
-            if !line.starts_with('t') {
-                bail!(
-                    "{}:{}: expected the header `t,gx,gy,gz`",
-                    path.display(),
-                    no + 1
-                );
-            }
-            header = true;
-            continue;
-        }
-        let v: Vec<f64> = line
-            .split(',')
-            .map(|c| c.trim().parse::<f64>())
-            .collect::<Result<_, _>>()
-            .map_err(|e| anyhow::anyhow!("{}:{}: {e}", path.display(), no + 1))?;
-        if v.len() < 4 {
-            bail!(
-                "{}:{}: expected 4 columns t,gx,gy,gz",
-                path.display(),
-                no + 1
-            );
-        }
-        if rows.last().is_some_and(|r| v[0] <= r.0) {
-            bail!("{}:{}: time does not increase", path.display(), no + 1);
-        }
-        rows.push((v[0], [v[1], v[2], v[3]]));
-    }
-    if rows.len() < 2 {
-        bail!("{}: fewer than 2 truth rows", path.display());
-    }
-    // linear interpolation at the log's times (held at the ends)
-    let mut j = 0;
-    Ok(t_s
-        .iter()
-        .map(|&t| {
-            while j + 2 < rows.len() && rows[j + 1].0 <= t {
-                j += 1;
-            }
-            let (a, b) = (rows[j], rows[j + 1]);
-            let u = ((t - a.0) / (b.0 - a.0)).clamp(0.0, 1.0);
-            std::array::from_fn(|k| a.1[k] + u * (b.1[k] - a.1[k]))
-        })
-        .collect())
 }
 
 fn allan_terms(series: Vec<f64>, rate_hz: f64) -> (Option<f64>, Option<f64>) {
@@ -300,7 +247,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
     )?;
     let truth = match &args.truth {
-        Some(p) => Some(read_truth(p, &log.t_s)?),
+        Some(p) => Some(super::truth::read_truth(p, &log)?),
         None => None,
     };
     let to_deg = log.unit.factor_to(GyroUnit::DegPerS);

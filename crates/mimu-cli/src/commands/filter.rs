@@ -7,11 +7,13 @@
 use std::collections::VecDeque;
 use std::fs::File;
 use std::io::{self, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use mimu_core::ufir::{AlignedPolyUfir, PolyConfig};
+use mimu_io::table::names::Role;
+use mimu_io::table::{Column, TableOptions, TableReader};
 
 /// Arguments of `mimu filter`.
 #[derive(Debug, clap::Args)]
@@ -27,7 +29,8 @@ pub struct Args {
     /// (-(N-1) <= P), P > 0 = prediction P samples ahead.
     #[arg(long, short = 'p', default_value_t = 0, allow_hyphen_values = true)]
     pub shift: i32,
-    /// Input CSV with a header line; a column named `t` is passed through.
+    /// Input CSV with a header line (any CSV mimu reads: mimu's array CSV with its `#` lines,
+    /// semicolons, tabs, units in the header); time columns are passed through.
     pub input: PathBuf,
     /// Output CSV (standard output when absent).
     #[arg(long, short = 'o')]
@@ -43,83 +46,77 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let proto =
         AlignedPolyUfir::<f64>::new(cfg).map_err(|e| anyhow::anyhow!("invalid filter: {e}"))?;
-    let file = File::open(&args.input)
-        .with_context(|| format!("{}: cannot open", args.input.display()))?;
-    let mut reader = csv::ReaderBuilder::new()
-        .has_headers(false)
-        .flexible(true)
-        .trim(csv::Trim::All)
-        .from_reader(io::BufReader::with_capacity(1 << 16, file));
+    let mut table = TableReader::open(&args.input, &TableOptions::default())?;
     let out: Box<dyn Write> = match &args.output {
         Some(path) => Box::new(BufWriter::new(
             File::create(path).with_context(|| format!("{}: cannot create", path.display()))?,
         )),
         None => Box::new(BufWriter::new(io::stdout().lock())),
     };
-    let mut writer = csv::WriterBuilder::new().from_writer(out);
-    filter_csv(&args.input, &mut reader, &mut writer, &proto)?;
+    // flexible: the `# key=value` lines before the header are one cell
+    let mut writer = csv::WriterBuilder::new().flexible(true).from_writer(out);
+    filter_table(&mut table, &mut writer, &proto)?;
     writer.flush().context("writing the output")?;
     Ok(ExitCode::SUCCESS)
 }
 
-/// Streams the CSV through one filter per channel column.
-fn filter_csv<R: io::Read, W: Write>(
-    path: &Path,
-    reader: &mut csv::Reader<R>,
+/// Streams the table through one filter per channel column.
+fn filter_table<W: Write>(
+    table: &mut TableReader,
     writer: &mut csv::Writer<W>,
     proto: &AlignedPolyUfir<f64>,
 ) -> anyhow::Result<()> {
-    let name = path.display();
-    let mut records = reader.records();
-    let header = match records.next() {
-        Some(rec) => rec.with_context(|| format!("{name}: line 1: unreadable header"))?,
-        None => bail!("{name}: empty file, expected a header line"),
-    };
-    let columns: Vec<String> = header.iter().map(str::to_owned).collect();
-    if let Some(bad) = columns.iter().find(|c| c.parse::<f64>().is_ok()) {
-        bail!(
-            "{name}: line 1: no header (found the number {bad:?}; the first line must name the columns)"
-        );
+    let name = table.path().display().to_string();
+    if table.is_plain() {
+        bail!("{name}: line 1: no header (found a number; the first line must name the columns)");
     }
-    if let Some((i, _)) = columns.iter().enumerate().find(|(_, c)| c.is_empty()) {
-        bail!("{name}: line 1, column {}: empty column name", i + 1);
+    let columns: Vec<Column> = table.columns().to_vec();
+    // the time column(s) are passed through; every other column is filtered
+    let is_time: Vec<bool> = columns
+        .iter()
+        .map(|c| matches!(c.role, Role::Time(_)))
+        .collect();
+    let n_filtered = is_time.iter().filter(|t| !**t).count();
+    let mut filters: Vec<AlignedPolyUfir<f64>> = vec![proto.clone(); n_filtered];
+    // the settings (`# gyro_unit=...`) travel with the data
+    let settings: Vec<(String, String)> = table.settings().to_vec();
+    for (k, v) in &settings {
+        writer.write_record([format!("# {k}={v}")])?;
     }
-    let time_col = columns.iter().position(|c| c == "t");
-    let mut filters: Vec<AlignedPolyUfir<f64>> =
-        vec![proto.clone(); columns.len() - usize::from(time_col.is_some())];
+    let header: Vec<String> = columns
+        .iter()
+        .map(|c| match &c.unit_text {
+            Some(u) => format!("{} [{u}]", c.name),
+            None => c.name.clone(),
+        })
+        .collect();
     writer.write_record(&header)?;
 
-    // `t` cells of the rows not yet written (smoothing holds |P| rows back)
-    let mut pending_t: VecDeque<String> = VecDeque::new();
+    // time cells of the rows not yet written (smoothing holds |P| rows back)
+    let mut pending_t: VecDeque<Vec<String>> = VecDeque::new();
     let mut row_out = vec![String::new(); columns.len()];
-    let mut values = vec![0.0f64; filters.len()];
-    let mut outs = vec![0.0f64; filters.len()];
+    let mut values = vec![0.0f64; n_filtered];
+    let mut outs = vec![0.0f64; n_filtered];
     let mut rows = 0usize;
-    for rec in records {
-        let rec = rec.with_context(|| format!("{name}: unreadable CSV"))?;
-        let line = rec.position().map_or(rows + 2, |p| p.line() as usize);
-        if rec.len() != columns.len() {
-            bail!(
-                "{name}: line {line}: {} cells, the header has {} columns",
-                rec.len(),
-                columns.len()
-            );
-        }
+    while table.next_row()? {
         let mut ch = 0;
-        for (i, cell) in rec.iter().enumerate() {
-            if Some(i) == time_col {
-                pending_t.push_back(cell.to_owned());
+        let mut times = Vec::new();
+        for (i, &t) in is_time.iter().enumerate() {
+            if t {
+                times.push(table.text(i).replace(',', "."));
                 continue;
             }
-            values[ch] = parse_cell(cell).map_err(|why| {
+            values[ch] = table.number(i)?.ok_or_else(|| {
                 anyhow::anyhow!(
-                    "{name}: line {line}, column {} ({}): {why}",
+                    "{name}:line {}: column {} (`{}`): empty cell",
+                    table.line_no(),
                     i + 1,
-                    columns[i]
+                    columns[i].name
                 )
             })?;
             ch += 1;
         }
+        pending_t.push_back(times);
         // every filter has the same configuration, so all are ready on the same rows
         let mut ready = true;
         for ((f, &y), o) in filters.iter_mut().zip(&values).zip(outs.iter_mut()) {
@@ -129,7 +126,7 @@ fn filter_csv<R: io::Read, W: Write>(
             }
         }
         if ready {
-            write_row(writer, &mut row_out, time_col, &mut pending_t, &outs)?;
+            write_row(writer, &mut row_out, &is_time, &mut pending_t, &outs)?;
         }
         rows += 1;
     }
@@ -142,34 +139,24 @@ fn filter_csv<R: io::Read, W: Write>(
         for (o, t) in outs.iter_mut().zip(&tails) {
             *o = t[r];
         }
-        write_row(writer, &mut row_out, time_col, &mut pending_t, &outs)?;
+        write_row(writer, &mut row_out, &is_time, &mut pending_t, &outs)?;
     }
     Ok(())
-}
-
-/// A finite number, or why the cell is not one.
-fn parse_cell(cell: &str) -> Result<f64, String> {
-    if cell.is_empty() {
-        return Err("empty cell".into());
-    }
-    match cell.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        Ok(v) => Err(format!("{v} is not a finite number")),
-        Err(_) => Err(format!("{cell:?} is not a number")),
-    }
 }
 
 fn write_row<W: Write>(
     writer: &mut csv::Writer<W>,
     row: &mut [String],
-    time_col: Option<usize>,
-    pending_t: &mut VecDeque<String>,
+    is_time: &[bool],
+    pending_t: &mut VecDeque<Vec<String>>,
     outs: &[f64],
 ) -> anyhow::Result<()> {
-    let mut ch = 0;
+    let times = pending_t.pop_front().unwrap_or_default();
+    let (mut ch, mut tk) = (0, 0);
     for (i, cell) in row.iter_mut().enumerate() {
-        if Some(i) == time_col {
-            *cell = pending_t.pop_front().unwrap_or_default();
+        if is_time[i] {
+            *cell = times.get(tk).cloned().unwrap_or_default();
+            tk += 1;
         } else {
             *cell = format!("{}", outs[ch]);
             ch += 1;

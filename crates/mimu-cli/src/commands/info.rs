@@ -57,6 +57,27 @@ struct SectionAcc {
     t_last: f64,
 }
 
+/// One input stream as the file has it: messages, span, intervals, gaps.
+fn print_stream(s: &mimu_io::stream_stats::StreamStats) {
+    let ms = |v: Option<i64>| v.map_or("-".to_string(), |d| format!("{:.3}", d as f64 * 1e-6));
+    let span = match (s.first_ns, s.last_ns) {
+        (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
+        _ => 0.0,
+    };
+    println!(
+        "input {}: {} messages over {span:.3} s ({}), intervals min {} / median {} / max {} ms, {} gap(s) over {} median intervals",
+        s.name,
+        s.messages,
+        s.mean_rate_hz()
+            .map_or("rate -".to_string(), |r| format!("{r:.6} Hz mean")),
+        ms(s.min_interval_ns),
+        ms(s.median_interval_ns),
+        ms(s.max_interval_ns),
+        s.gaps,
+        mimu_io::stream_stats::GAP_MEDIANS
+    );
+}
+
 /// Runs `mimu info`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut reader = args.log.open()?;
@@ -213,6 +234,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let duration = t_prev - t0;
     println!("log: {}", args.log.display());
     println!("format: {}", meta.format);
+    if let Some(t) = &meta.time_note {
+        println!("time: {t}");
+    }
+    for note in &meta.notes {
+        println!("note: {note}");
+    }
+    let stats = reader.stats();
+    for s in &stats.streams {
+        print_stream(s);
+    }
+    if let Some(spread) = stats.max_stamp_spread_ns {
+        println!(
+            "stamps: the IMUs of one frame differ by at most {:.6} ms",
+            spread as f64 * 1e-6
+        );
+    }
     println!("IMUs: {n} ({})", meta.imu_names.join(", "));
     println!(
         "channels: gyro x/y/z [{unit}]{}",

@@ -211,6 +211,9 @@ fn kalman_sized<const S: usize>(
 pub struct Loaded {
     /// The first frame's stamp [ns] (`t_s` counts from it).
     pub t0_ns: i64,
+    /// The first stamp of the log's first input (file or topic) [ns]: where "seconds from the
+    /// start" count from.
+    pub input_start_ns: i64,
     /// Time of each frame, s.
     pub t_s: Vec<f64>,
     /// Raw rates, `[frame][imu]`.
@@ -230,6 +233,7 @@ impl Loaded {
         let mut frame = Frame::for_meta(&meta);
         let mut out = Loaded {
             t0_ns: 0,
+            input_start_ns: 0,
             t_s: Vec::new(),
             gyro: Vec::new(),
             valid: Vec::new(),
@@ -245,6 +249,12 @@ impl Loaded {
             out.gyro.push(frame.gyro.clone());
             out.valid.push(frame.valid.clone());
         }
+        out.input_start_ns = reader
+            .stats()
+            .streams
+            .first()
+            .and_then(|s| s.first_ns)
+            .unwrap_or(out.t0_ns);
         if out.t_s.len() < 2 {
             bail!("the log has {} frames; need at least 2", out.t_s.len());
         }

@@ -17,6 +17,7 @@ pub mod methods;
 pub mod plot;
 pub mod reproduce;
 pub mod simulate;
+pub mod truth;
 
 /// Dispatches a parsed command line to its command.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {

@@ -366,9 +366,16 @@ impl TableReader {
             };
             k += 1;
             split(&line, self.separator, &mut self.cells);
-            let Some(r) = self.cells.get(index).cloned() else {
-                continue; // the row's cell count is reported when it is read
-            };
+            if self.cells.len() != self.columns.len() {
+                return Err(self.error_at(
+                    no,
+                    Reason::ColumnCount {
+                        expected: self.columns.len(),
+                        found: self.cells.len(),
+                    },
+                ));
+            }
+            let r = self.cells[index].clone();
             let text = String::from_utf8_lossy(&line[r]).into_owned();
             let d = Decimal::parse(&text, self.separator.decimal_comma()).ok_or_else(|| {
                 self.error_at(

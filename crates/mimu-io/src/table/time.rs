@@ -23,6 +23,8 @@ impl Decimal {
     /// use mimu_io::table::time::Decimal;
     /// let d = Decimal::parse("-12.50e1", false).unwrap();
     /// assert_eq!((d.mantissa, d.exponent, d.integral), (-1250, -1, false));
+    /// assert_eq!(d.to_string(), "-125.0");
+    /// assert_eq!(Decimal::parse("0.0", false).unwrap().to_string(), "0.0");
     /// assert!(Decimal::parse("1700000000123456789", false).unwrap().integral);
     /// assert_eq!(Decimal::parse("0,25", true).unwrap().mantissa, 25);
     /// assert!(Decimal::parse("nan", false).is_none());
@@ -120,6 +122,21 @@ impl Decimal {
     }
 }
 
+impl std::fmt::Display for Decimal {
+    /// The number as a plain decimal (`0.0`, `-12.5`, `1700000000123`).
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let digits = self.mantissa.unsigned_abs().to_string();
+        let sign = if self.mantissa < 0 { "-" } else { "" };
+        if self.exponent >= 0 {
+            return write!(f, "{sign}{digits}{}", "0".repeat(self.exponent as usize));
+        }
+        let frac = (-self.exponent) as usize;
+        let padded = format!("{digits:0>width$}", width = frac + 1);
+        let (int, dec) = padded.split_at(padded.len() - frac);
+        write!(f, "{sign}{int}.{dec}")
+    }
+}
+
 /// Formats integer nanoseconds as exact decimal seconds (`1700000000.005`, `-0.000000001`,
 /// `12`): what mimu writes, so a stamp read back is the stamp written.
 ///
@@ -180,18 +197,13 @@ pub const NS_STEP_THRESHOLD: f64 = 1e5;
 /// Decides the unit of a time column with no stated unit from its values (all that were seen:
 /// the reader checks every later value against the decision).
 ///
-/// - any value with a fraction or exponent: seconds;
-/// - all whole numbers, some above 1e15 in magnitude: nanoseconds (ROS, EuRoC epoch stamps);
+/// - values above 1e15 in magnitude: nanoseconds (ROS, EuRoC epoch stamps; the reader then
+///   refuses any of them with a fraction);
+/// - else any value with a fraction or exponent: seconds;
 /// - all whole numbers with a median step of at least 1e5: nanoseconds from some start;
 /// - otherwise whole numbers are ambiguous (seconds at 1 Hz? milliseconds?): an error asking
 ///   for the unit.
 pub fn decide_unit(values: &[Decimal]) -> Result<(TimeUnit, String), String> {
-    if let Some(d) = values.iter().find(|d| !d.integral) {
-        return Ok((
-            TimeUnit::S,
-            format!("a value with a fraction ({}) means seconds", d.to_f64()),
-        ));
-    }
     let max = values
         .iter()
         .map(|d| d.to_f64().abs())
@@ -199,7 +211,13 @@ pub fn decide_unit(values: &[Decimal]) -> Result<(TimeUnit, String), String> {
     if max > NS_THRESHOLD {
         return Ok((
             TimeUnit::Ns,
-            format!("whole numbers up to {max:.4e} (above 1e15) are nanoseconds"),
+            format!("values up to {max:.4e} (above 1e15) are nanoseconds"),
+        ));
+    }
+    if let Some(d) = values.iter().find(|d| !d.integral) {
+        return Ok((
+            TimeUnit::S,
+            format!("a value with a fraction ({d}) means seconds"),
         ));
     }
     let mut steps: Vec<f64> = values
