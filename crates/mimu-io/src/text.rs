@@ -1,16 +1,22 @@
 //! Line-by-line reading of text logs with line numbers, and number parsing with typed errors.
 use std::fs::File;
-use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
 
 use crate::error::{Error, Location, Reason, Result};
 
-/// Reads a text file one line at a time into a reused buffer, counting lines and bytes.
+/// Bytes read from the file at a time.
+const CHUNK: usize = 1 << 20;
+
+/// Reads a text file one line at a time, counting lines and bytes: the file is read in 1 MiB
+/// chunks and lines are returned as slices of the chunk (no copy per line).
 pub struct LineReader {
     path: PathBuf,
-    reader: BufReader<File>,
+    file: File,
     buf: Vec<u8>,
-    end: usize,
+    start: usize,
+    filled: usize,
+    eof: bool,
+    cur: std::ops::Range<usize>,
     line_no: u64,
     bytes_read: u64,
     bytes_total: u64,
@@ -20,15 +26,25 @@ impl LineReader {
     /// Opens `path`.
     pub fn open(path: &Path) -> Result<Self> {
         let file = File::open(path).map_err(|e| Error::io(path, e))?;
-        let bytes_total = file.metadata().map(|m| m.len()).unwrap_or(0);
+        let meta = file.metadata().map_err(|e| Error::io(path, e))?;
+        if meta.is_dir() {
+            return Err(Error::content(
+                path,
+                Location::File,
+                Reason::Invalid("a directory, not a log".into()),
+            ));
+        }
         Ok(LineReader {
             path: path.to_path_buf(),
-            reader: BufReader::with_capacity(1 << 16, file),
-            buf: Vec::with_capacity(256),
-            end: 0,
+            file,
+            buf: vec![0; CHUNK],
+            start: 0,
+            filled: 0,
+            eof: false,
+            cur: 0..0,
             line_no: 0,
             bytes_read: 0,
-            bytes_total,
+            bytes_total: meta.len(),
         })
     }
 
@@ -63,28 +79,55 @@ impl LineReader {
 
     /// The line last read (without its line ending).
     pub fn current(&self) -> &[u8] {
-        &self.buf[..self.end]
+        &self.buf[self.cur.clone()]
     }
 
     /// Reads the next line; `false` at the end of the file.
     pub fn advance(&mut self) -> Result<bool> {
-        self.buf.clear();
-        self.end = 0;
-        let n = self
-            .reader
-            .read_until(b'\n', &mut self.buf)
-            .map_err(|e| Error::io(&self.path, e))?;
-        if n == 0 {
-            return Ok(false);
+        loop {
+            if let Some(i) = memchr::memchr(b'\n', &self.buf[self.start..self.filled]) {
+                self.take(i, i + 1);
+                return Ok(true);
+            }
+            if self.eof {
+                if self.start < self.filled {
+                    let n = self.filled - self.start;
+                    self.take(n, n);
+                    return Ok(true);
+                }
+                return Ok(false);
+            }
+            // keep the partial line, make room (a line longer than the buffer doubles it)
+            self.buf.copy_within(self.start..self.filled, 0);
+            self.filled -= self.start;
+            self.start = 0;
+            if self.filled == self.buf.len() {
+                self.buf.resize(self.buf.len() * 2, 0);
+            }
+            let n = loop {
+                match std::io::Read::read(&mut self.file, &mut self.buf[self.filled..]) {
+                    Ok(n) => break n,
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                    Err(e) => return Err(Error::io(&self.path, e)),
+                }
+            };
+            if n == 0 {
+                self.eof = true;
+            }
+            self.filled += n;
         }
-        self.bytes_read += n as u64;
-        self.line_no += 1;
-        let mut end = self.buf.len();
-        while end > 0 && (self.buf[end - 1] == b'\n' || self.buf[end - 1] == b'\r') {
+    }
+
+    /// Makes the `len` bytes at `start` the current line and consumes `used` bytes.
+    fn take(&mut self, len: usize, used: usize) {
+        let mut end = self.start + len;
+        while end > self.start && self.buf[end - 1] == b'\r' {
             end -= 1;
         }
-        self.end = end;
-        Ok(true)
+        self.cur = self.start..end;
+        self.start += used;
+        self.bytes_read += used as u64;
+        self.line_no += 1;
     }
 
     /// An error at the current line.

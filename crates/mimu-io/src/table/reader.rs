@@ -113,7 +113,10 @@ pub struct TableReader {
     plain: bool,
     /// lines read ahead (while deciding the time unit), replayed first
     ahead: VecDeque<(u64, Vec<u8>)>,
+    /// the current row: `line` (a replayed one) or `trim` of the line reader's current line
     line: Vec<u8>,
+    replayed: bool,
+    trim: Range<usize>,
     line_no: u64,
     cells: Vec<Range<usize>>,
     last_t_ns: Option<i64>,
@@ -191,6 +194,8 @@ impl TableReader {
             plain,
             ahead: VecDeque::new(),
             line: Vec::new(),
+            replayed: true,
+            trim: 0..0,
             line_no: 0,
             cells: Vec::new(),
             last_t_ns: None,
@@ -478,26 +483,39 @@ impl TableReader {
         loop {
             if let Some((no, line)) = self.ahead.pop_front() {
                 self.line = line;
+                self.replayed = true;
                 self.line_no = no;
             } else {
                 if !self.lines.advance()? {
                     return Ok(false);
                 }
-                let cur = self.lines.current().trim_ascii();
-                if cur.is_empty() || cur[0] == b'#' {
+                let cur = self.lines.current();
+                let (mut a, mut b) = (0, cur.len());
+                while a < b && cur[a].is_ascii_whitespace() {
+                    a += 1;
+                }
+                while b > a && cur[b - 1].is_ascii_whitespace() {
+                    b -= 1;
+                }
+                if a == b || cur[a] == b'#' {
                     continue;
                 }
-                self.line.clear();
-                self.line.extend_from_slice(cur);
+                self.trim = a..b;
+                self.replayed = false;
                 self.line_no = self.lines.line_no();
             }
             break;
         }
+        let line: &[u8] = if self.replayed {
+            &self.line
+        } else {
+            &self.lines.current()[self.trim.clone()]
+        };
         if self.plain {
             self.cells.clear();
-            self.cells.push(0..self.line.len());
+            self.cells.push(0..line.len());
         } else {
-            split(&self.line, self.separator, &mut self.cells);
+            split(line, self.separator, &mut self.cells);
             if self.cells.len() != self.columns.len() {
                 return Err(self.error(Reason::ColumnCount {
                     expected: self.columns.len(),
@@ -578,36 +596,53 @@ impl TableReader {
         })
     }
 
-    /// The text of cell `k` of the current row.
+    fn current_line(&self) -> &[u8] {
+        if self.replayed {
+            &self.line
+        } else {
+            &self.lines.current()[self.trim.clone()]
+        }
+    }
+
+    /// The bytes of cell `k` of the current row.
+    fn cell(&self, k: usize) -> &[u8] {
+        match self.cells.get(k) {
+            Some(r) => &self.current_line()[r.clone()],
+            None => b"",
+        }
+    }
+
+    /// The text of cell `k` of the current row (empty if it is not UTF-8).
     pub fn text(&self, k: usize) -> &str {
-        self.cells
-            .get(k)
-            .and_then(|r| std::str::from_utf8(&self.line[r.clone()]).ok())
-            .unwrap_or("")
+        std::str::from_utf8(self.cell(k)).unwrap_or("")
     }
 
     /// Cell `k` of the current row as a finite number; `None` when the cell is empty.
     pub fn number(&self, k: usize) -> Result<Option<f64>> {
-        let text = self.text(k);
-        if text.is_empty() {
+        let cell = self.cell(k);
+        if cell.is_empty() {
             return Ok(None);
         }
-        let parsed = if self.separator.decimal_comma() && text.contains(',') {
-            text.replace(',', ".").parse::<f64>()
+        let parsed = if self.separator.decimal_comma() && cell.contains(&b',') {
+            let dotted: Vec<u8> = cell
+                .iter()
+                .map(|&b| if b == b',' { b'.' } else { b })
+                .collect();
+            fast_float2::parse::<f64, _>(&dotted)
         } else {
-            text.parse::<f64>()
+            fast_float2::parse::<f64, _>(cell)
         };
         match parsed {
             Ok(v) if v.is_finite() => Ok(Some(v)),
             Ok(_) => Err(self.error(Reason::NotFinite {
                 column: k + 1,
                 name: self.columns[k].name.clone(),
-                cell: text.to_string(),
+                cell: String::from_utf8_lossy(cell).into_owned(),
             })),
             Err(_) => Err(self.error(Reason::NotANumber {
                 column: k + 1,
                 name: self.columns[k].name.clone(),
-                cell: shorten(text),
+                cell: shorten(&String::from_utf8_lossy(cell)),
             })),
         }
     }
