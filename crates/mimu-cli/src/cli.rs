@@ -4,8 +4,11 @@ use clap::{Parser, Subcommand};
 use crate::commands;
 
 /// mimu: fuse arrays of cheap MEMS gyros into one better gyro, and characterise their noise.
+///
+/// No command overwrites one of its inputs: an output that is an input (by any path, symlink or
+/// hard link), or two outputs that are one file, is refused before anything is written.
 #[derive(Debug, Parser)]
-#[command(name = "mimu", version, about, long_about = None)]
+#[command(name = "mimu", version, about)]
 pub struct Cli {
     /// The subcommand to run.
     #[command(subcommand)]

@@ -13,6 +13,7 @@ use mimu_io::kalibr::KalibrChain;
 use mimu_io::{Calibration, Frame, ImuCalibration};
 
 use super::log_input::{LogArgs, in_window, progress, report_stats, sections};
+use super::paths::{Named, check_outputs, some};
 
 /// Arguments of `mimu calibrate`.
 #[derive(Debug, clap::Args)]
@@ -57,6 +58,10 @@ struct Segment {
 
 /// Runs `mimu calibrate`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut inputs = args.log.named();
+    inputs.extend(some("--kalibr-chain", &args.kalibr_chain));
+    inputs.extend(some("--sections", &args.sections));
+    check_outputs(&inputs, &[Named::new("-o", &args.output)])?;
     let mut reader = args.log.open()?;
     let meta = reader.meta().clone();
     let n = meta.imu_count;

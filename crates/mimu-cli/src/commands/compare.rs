@@ -27,6 +27,7 @@ use serde::Serialize;
 
 use super::log_input::LogArgs;
 use super::methods::{self, KalmanArgs, Loaded, Spec};
+use super::paths::{Named, check_outputs, some};
 
 /// Arguments of `mimu compare`.
 #[derive(Debug, clap::Args)]
@@ -282,6 +283,11 @@ fn cell(v: Option<f64>, prec: usize) -> String {
 
 /// Runs `mimu compare`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut inputs = args.log.named();
+    inputs.push(Named::new("--calib", &args.calib));
+    inputs.extend(some("--truth", &args.truth));
+    let outputs: Vec<Named> = some("--json", &args.json).into_iter().collect();
+    check_outputs(&inputs, &outputs)?;
     let mut reader = args.log.open()?;
     let log = Loaded::read(reader.as_mut()).with_context(|| args.log.display())?;
     let calib = Calibration::read(&args.calib)?;

@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use mimu_io::{CsvWriter, Frame};
 
 use super::log_input::{LogArgs, progress, report_stats};
+use super::paths::{Named, check_outputs};
 
 /// Arguments of `mimu convert`.
 #[derive(Debug, clap::Args)]
@@ -19,6 +20,7 @@ pub struct Args {
 
 /// Runs `mimu convert`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    check_outputs(&args.log.named(), &[Named::new("-o", &args.output)])?;
     let mut reader = args.log.open()?;
     let meta = reader.meta().clone();
     let mut out = CsvWriter::create(&args.output)?;

@@ -13,6 +13,8 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use mimu_core::ufir::{AlignedPolyUfir, PolyConfig};
 
+use super::paths::{Named, check_outputs, some};
+
 /// Arguments of `mimu filter`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -36,6 +38,13 @@ pub struct Args {
 
 /// Runs `mimu filter`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    check_outputs(
+        &[Named::new("IN", &args.input)],
+        &[some("-o", &args.output)]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>(),
+    )?;
     let cfg = PolyConfig {
         order: args.order,
         horizon: args.horizon,

@@ -14,6 +14,7 @@ use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, CsvWriter, Frame, Reason};
 
 use super::log_input::{LogArgs, progress, report_stats};
+use super::paths::{Named, check_outputs, some};
 
 /// Most IMUs an array may have (OpenShoe boards carry up to 32).
 pub const MAX_IMUS: usize = 32;
@@ -89,6 +90,16 @@ pub struct Args {
 /// Runs `mimu fuse`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let started = Instant::now();
+    let mut inputs = args.log.named();
+    inputs.push(Named::new("--calib", &args.calib));
+    let outputs: Vec<Named> = [
+        Some(Named::new("-o", &args.output)),
+        some("--events", &args.events),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    check_outputs(&inputs, &outputs)?;
     let mut reader = args.log.open()?;
     let meta = reader.meta().clone();
     let calib = Calibration::read(&args.calib)?;

@@ -20,6 +20,7 @@ use mimu_io::{Calibration, GyroUnit, ReadOptions};
 use serde_json::{Value, json};
 
 use super::methods::{Loaded, body_axis, sensors};
+use super::paths::{Named, check_outputs, some};
 
 /// Arguments of `mimu horizon`.
 #[derive(Debug, clap::Args)]
@@ -251,6 +252,19 @@ fn fmt(v: Option<f64>, prec: usize) -> String {
 
 /// Runs `mimu horizon`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let inputs: Vec<Named> = [
+        some("--calib", &args.calib),
+        some("--static", &args.static_log),
+        some("--data", &args.data),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    let outputs: Vec<Named> = [some("--json", &args.json), some("--plot", &args.plot)]
+        .into_iter()
+        .flatten()
+        .collect();
+    check_outputs(&inputs, &outputs)?;
     if !(args.rate.is_finite() && args.rate > 0.0) {
         bail!("--rate {} Hz must be positive", args.rate);
     }

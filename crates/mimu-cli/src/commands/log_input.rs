@@ -51,6 +51,17 @@ impl LogArgs {
         Ok(paths)
     }
 
+    /// The log's files with the argument that named each (`LOG` or `--imu`), for
+    /// [`super::paths::check_outputs`].
+    pub fn named(&self) -> Vec<super::paths::Named<'_>> {
+        let log = self.log.iter().map(|p| super::paths::Named::new("LOG", p));
+        let imus = self
+            .imu
+            .iter()
+            .map(|p| super::paths::Named::new("--imu", p));
+        log.chain(imus).collect()
+    }
+
     /// Reader options.
     pub fn options(&self) -> anyhow::Result<ReadOptions> {
         if let Some(r) = self.rate_hz

@@ -10,6 +10,7 @@ use mimu_io::text::{LineReader, is_comment_or_blank, parse_f64};
 use mimu_io::{Calibration, Frame, Location, Reason};
 
 use super::log_input::LogArgs;
+use super::paths::{Named, check_outputs, some};
 use crate::plot::timeseries::TimeSeries;
 
 /// Arguments of `mimu plot`.
@@ -37,6 +38,10 @@ pub struct Args {
 
 /// Runs `mimu plot`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut inputs = args.log.named();
+    inputs.extend(some("--fused", &args.fused));
+    inputs.extend(some("--calib", &args.calib));
+    check_outputs(&inputs, &[Named::new("-o", &args.output)])?;
     let axis = match args.axis.as_str() {
         "x" => 0,
         "y" => 1,

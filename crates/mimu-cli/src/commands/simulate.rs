@@ -9,6 +9,8 @@ use anyhow::{Context, bail};
 use mimu_sim::output::{ArrayCsvWriter, TruthCsvWriter};
 use mimu_sim::{ArrayConfig, ArraySimulator, Block, ProfileSpec};
 
+use super::paths::{Named, check_outputs, some};
+
 /// Output format of `mimu simulate`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 pub enum Format {
@@ -130,12 +132,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .truth
         .clone()
         .unwrap_or_else(|| default_truth_path(output));
-    if truth_path == *output {
-        bail!(
-            "the truth file {} would overwrite the log",
-            truth_path.display()
-        );
-    }
+    let profile_input = args.profile.strip_prefix("truth:").map(Path::new);
+    let inputs: Vec<Named> = [
+        some("--config", &args.config),
+        profile_input.map(|p| Named::new("--profile truth:", p)),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    check_outputs(
+        &inputs,
+        &[Named::new("-o", output), Named::new("--truth", &truth_path)],
+    )?;
     let threads = args
         .threads
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))

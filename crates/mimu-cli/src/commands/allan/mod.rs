@@ -12,6 +12,7 @@ use mimu_allan::input::{Channel, pick_named, read_table_columns};
 use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many};
 use serde_json::{Value, json};
 
+use super::paths::{Named, check_outputs, some};
 use crate::plot::allan::{AllanSeries, plot_allan};
 
 mod logs;
@@ -204,6 +205,15 @@ const ALL_TAUS_NOTE_TERMS: f64 = 1e11;
 
 /// Runs `mimu allan`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let outputs: Vec<Named> = [
+        some("--json", &args.json),
+        some("--plot", &args.plot),
+        some("--kalibr", &args.kalibr),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    check_outputs(&[Named::new("INPUT", &args.input)], &outputs)?;
     if !(args.ci > 0.0 && args.ci < 1.0) {
         bail!("--ci {} must be between 0 and 1", args.ci);
     }
