@@ -19,11 +19,15 @@ fn main() -> ExitCode {
     }
 }
 
-/// A closed stdout (`mimu ... | head`) is not an error.
+/// A closed stdout (`mimu ... | head`) is not an error. The commands write stdout through
+/// writers that return io errors (never `println!`, which panics on a closed pipe); the error
+/// arrives here as an `io::Error` in the chain, or inside a `csv::Error` (which has no source).
 fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    let broken = |io: &std::io::Error| io.kind() == std::io::ErrorKind::BrokenPipe;
     err.chain().any(|cause| {
-        cause
-            .downcast_ref::<std::io::Error>()
-            .is_some_and(|io| io.kind() == std::io::ErrorKind::BrokenPipe)
+        cause.downcast_ref::<std::io::Error>().is_some_and(broken)
+            || cause
+                .downcast_ref::<csv::Error>()
+                .is_some_and(|e| matches!(e.kind(), csv::ErrorKind::Io(io) if broken(io)))
     })
 }

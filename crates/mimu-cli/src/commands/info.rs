@@ -2,6 +2,7 @@
 //! gaps and jitter, saturated or stuck samples, per-channel mean and std; with `--sections` the
 //! duration, mean rate and integrated angle of each section (bias-corrected with `--calib`).
 //! One streaming pass, flat memory.
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -211,67 +212,83 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bail!("{}: no frames", args.log.display());
     };
     let duration = t_prev - t0;
-    println!("log: {}", args.log.display());
-    println!("format: {}", meta.format);
-    println!("IMUs: {n} ({})", meta.imu_names.join(", "));
-    println!(
+    // io errors (a closed pipe) are returned, not panicked on as println! does
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "log: {}", args.log.display())?;
+    writeln!(out, "format: {}", meta.format)?;
+    writeln!(out, "IMUs: {n} ({})", meta.imu_names.join(", "))?;
+    writeln!(
+        out,
         "channels: gyro x/y/z [{unit}]{}",
         meta.accel_unit
             .map(|u| format!(", accel x/y/z [{u}]"))
             .unwrap_or_default()
-    );
-    println!("frames: {frames}");
-    println!("duration: {duration:.3} s");
+    )?;
+    writeln!(out, "frames: {frames}")?;
+    writeln!(out, "duration: {duration:.3} s")?;
     match meta.nominal_rate_hz {
-        Some(r) => println!("rate: nominal {r:.3} Hz"),
-        None => println!("rate: nominal not stated"),
+        Some(r) => writeln!(out, "rate: nominal {r:.3} Hz")?,
+        None => writeln!(out, "rate: nominal not stated")?,
     }
     if frames > 1 {
-        println!("rate: measured {:.3} Hz", (frames - 1) as f64 / duration);
-        println!(
+        writeln!(
+            out,
+            "rate: measured {:.3} Hz",
+            (frames - 1) as f64 / duration
+        )?;
+        writeln!(
+            out,
             "sample interval: min {:.3} ms, mean {:.3} ms, max {:.3} ms, jitter (std) {:.3} ms",
             dt_min * 1e3,
             dt.mean().unwrap_or(0.0) * 1e3,
             dt_max * 1e3,
             dt.std().unwrap_or(0.0) * 1e3
-        );
+        )?;
         if nominal_period.is_some() {
-            println!("gaps: {dts_over} intervals longer than 1.5 nominal periods");
+            writeln!(
+                out,
+                "gaps: {dts_over} intervals longer than 1.5 nominal periods"
+            )?;
         }
     }
     for (i, s) in imus.iter().enumerate() {
-        println!("imu{i} ({}):", meta.imu_names[i]);
+        writeln!(out, "imu{i} ({}):", meta.imu_names[i])?;
         for (a, name) in ["gx", "gy", "gz"].iter().enumerate() {
-            println!(
+            writeln!(
+                out,
                 "  {name}: mean {:+.6} {unit}, std {:.6} {unit}",
                 s.gyro[a].mean().unwrap_or(f64::NAN),
                 s.gyro[a].std().unwrap_or(f64::NAN)
-            );
+            )?;
         }
         if let Some(u) = meta.accel_unit {
             for (a, name) in ["ax", "ay", "az"].iter().enumerate() {
-                println!(
+                writeln!(
+                    out,
                     "  {name}: mean {:+.6} {u}, std {:.6} {u}",
                     s.accel[a].mean().unwrap_or(f64::NAN),
                     s.accel[a].std().unwrap_or(f64::NAN)
-                );
+                )?;
             }
         }
-        println!(
+        writeln!(
+            out,
             "  saturated: {} samples (|gyro| >= 99.9 % of {} deg/s); stuck: {} runs of >= {} s, longest {} samples; invalid: {} samples",
             s.saturated, args.full_scale_dps, s.stuck_runs, args.stuck_s, s.longest_run, s.invalid
-        );
+        )?;
     }
     let angle = unit.angle_unit();
     for sec in &sections {
         if sec.count == 0 {
-            println!(
+            writeln!(
+                out,
                 "section {}: no samples in {}..{}",
                 sec.name, sec.start, sec.end
-            );
+            )?;
             continue;
         }
-        println!(
+        writeln!(
+            out,
             "section {} (samples {}..{}, {:.3} s){}:",
             sec.name,
             sec.start,
@@ -282,10 +299,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             } else {
                 ""
             }
-        );
+        )?;
         for i in 0..n {
             let m = |a: usize| sec.sum[i][a] / sec.count as f64;
-            println!(
+            writeln!(
+                out,
                 "  imu{i}: mean rate [{:+.4}, {:+.4}, {:+.4}] {unit}, integrated angle [{:+.2}, {:+.2}, {:+.2}] {angle}",
                 m(0),
                 m(1),
@@ -293,7 +311,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 sec.angle[i][0],
                 sec.angle[i][1],
                 sec.angle[i][2]
-            );
+            )?;
         }
     }
     report_stats(&reader.stats());

@@ -111,7 +111,9 @@ fn create(path: &Path) -> anyhow::Result<File> {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let cfg = load_config(args.config.as_deref(), args.preset.as_deref(), args.rate)?;
     if args.dump_config {
-        print!("{}", cfg.to_toml_string());
+        std::io::stdout()
+            .lock()
+            .write_all(cfg.to_toml_string().as_bytes())?;
         return Ok(ExitCode::SUCCESS);
     }
     let (Some(duration_s), Some(output)) = (args.duration, args.output.as_ref()) else {
