@@ -25,6 +25,7 @@ use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, GyroUnit};
 use serde::Serialize;
 
+use super::calib_check::{self, LogRate};
 use super::log_input::LogArgs;
 use super::methods::{self, KalmanArgs, Loaded, Spec};
 use super::paths::{Named, check_outputs, some};
@@ -34,7 +35,8 @@ use super::paths::{Named, check_outputs, some};
 pub struct Args {
     #[command(flatten)]
     pub log: LogArgs,
-    /// Calibration file (TOML) of the log's IMUs.
+    /// Calibration file (TOML) of the log's IMUs; its rate_hz must be within 1 % of the log's
+    /// rate, a gyro_unit other than the log's is converted (with a note).
     #[arg(long)]
     pub calib: PathBuf,
     /// True body rate (CSV `t,gx,gy,gz`, deg/s, body frame, e.g. from `mimu simulate`).
@@ -289,10 +291,22 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let outputs: Vec<Named> = some("--json", &args.json).into_iter().collect();
     check_outputs(&inputs, &outputs)?;
     let mut reader = args.log.open()?;
+    let nominal_hz = reader.meta().nominal_rate_hz;
     let log = Loaded::read(reader.as_mut()).with_context(|| args.log.display())?;
     let calib = Calibration::read(&args.calib)?;
     methods::check_imu_count(&calib, &args.calib, log.imu_count)?;
     let rate_hz = log.rate_hz();
+    let rate = match nominal_hz {
+        Some(r) => LogRate::Nominal(r),
+        None => LogRate::Measured(rate_hz),
+    };
+    calib_check::check(
+        &calib,
+        &args.calib,
+        &args.log.display(),
+        Some(rate),
+        log.unit,
+    )?;
     let sensors = methods::sensors(&calib, &args.calib, log.unit)?;
     let kalman = methods::kalman(&calib, log.unit, rate_hz, args.horizon, &args.kalman)?;
     let kalman_zero_mean = methods::kalman(

@@ -13,6 +13,7 @@ use mimu_core::fuse::DiagonalFuser;
 use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, CsvWriter, Frame, Reason};
 
+use super::calib_check;
 use super::log_input::{LogArgs, progress, report_stats};
 use super::paths::{Named, check_outputs, some};
 
@@ -56,7 +57,9 @@ fn parse_method(s: &str) -> Result<Method, String> {
 pub struct Args {
     #[command(flatten)]
     pub log: LogArgs,
-    /// Calibration file (TOML: rate_hz, gyro_unit, [[imu]] index, bias, arw, rotation).
+    /// Calibration file (TOML: rate_hz, gyro_unit, [[imu]] index, bias, arw, rotation). Its
+    /// rate_hz must be within 1 % of the log's rate (nominal, or measured from the stamps); a
+    /// gyro_unit other than the log's is converted, with a note.
     #[arg(long)]
     pub calib: PathBuf,
     /// mmse-ufir (the paper's two layers), mmse (layer 1 only), mean, kalman (the gyro-array
@@ -114,6 +117,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         )
         .into());
     }
+    let rate = calib_check::log_rate(&args.log, meta.nominal_rate_hz)?;
+    calib_check::check(
+        &calib,
+        &args.calib,
+        &args.log.display(),
+        rate,
+        meta.gyro_unit,
+    )?;
     if meta.imu_count > MAX_IMUS {
         bail!("{} IMUs; at most {MAX_IMUS} are supported", meta.imu_count);
     }

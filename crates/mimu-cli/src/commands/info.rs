@@ -10,6 +10,7 @@ use anyhow::bail;
 use mimu_core::calib::Welford;
 use mimu_io::{Calibration, Frame};
 
+use super::calib_check;
 use super::log_input::{LogArgs, progress, report_stats, sections};
 
 /// Arguments of `mimu info`.
@@ -68,6 +69,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let bias: Vec<[f64; 3]> = match &args.calib {
         Some(path) => {
             let c = Calibration::read(path)?;
+            let rate = calib_check::log_rate(&args.log, meta.nominal_rate_hz)?;
+            calib_check::check(&c, path, &args.log.display(), rate, unit)?;
             if c.imu.len() != n {
                 return Err(mimu_io::Error::content(
                     path,

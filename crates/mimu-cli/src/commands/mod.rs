@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use crate::cli::{Cli, Command};
 
 pub mod allan;
+pub mod calib_check;
 pub mod calibrate;
 pub mod compare;
 pub mod convert;

@@ -9,6 +9,7 @@ use mimu_core::frame::Rotation;
 use mimu_io::text::{LineReader, is_comment_or_blank, parse_f64};
 use mimu_io::{Calibration, Frame, Location, Reason};
 
+use super::calib_check;
 use super::log_input::LogArgs;
 use super::paths::{Named, check_outputs, some};
 use crate::plot::timeseries::TimeSeries;
@@ -82,6 +83,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sensors: Option<Vec<SensorCalib<f64>>> = match &args.calib {
         Some(path) => {
             let c = Calibration::read(path)?;
+            let rate = calib_check::log_rate(&args.log, meta.nominal_rate_hz)?;
+            calib_check::check(&c, path, &args.log.display(), rate, meta.gyro_unit)?;
             if c.imu.len() != meta.imu_count {
                 return Err(mimu_io::Error::content(
                     path,
