@@ -112,62 +112,6 @@ impl KalibrChain {
         }
         Ok(KalibrChain { imus })
     }
-
-    /// The chain IMU of each log IMU.
-    ///
-    /// `names`: explicit chain names in log order. Otherwise a log IMU whose name (file stem or
-    /// topic) ends with a chain name or equals its topic is matched to it; otherwise, if the counts
-    /// agree, in order.
-    pub fn match_imus(
-        &self,
-        log_names: &[String],
-        names: Option<&[String]>,
-    ) -> std::result::Result<Vec<&KalibrImu>, String> {
-        let find = |n: &str| self.imus.iter().find(|imu| imu.name == n);
-        if let Some(names) = names {
-            if names.len() != log_names.len() {
-                return Err(format!(
-                    "{} chain names given for {} IMUs in the log",
-                    names.len(),
-                    log_names.len()
-                ));
-            }
-            return names
-                .iter()
-                .map(|n| find(n).ok_or_else(|| format!("no `{n}` in the Kalibr chain")))
-                .collect();
-        }
-        let by_name: Vec<Option<&KalibrImu>> = log_names
-            .iter()
-            .map(|log| {
-                let stem = log.rsplit_once('.').map(|(s, _)| s).unwrap_or(log);
-                let hits: Vec<&KalibrImu> = self
-                    .imus
-                    .iter()
-                    .filter(|imu| {
-                        stem.ends_with(&imu.name) || imu.rostopic.as_deref() == Some(log.as_str())
-                    })
-                    .collect();
-                (hits.len() == 1).then(|| hits[0])
-            })
-            .collect();
-        if by_name.iter().all(Option::is_some) {
-            return Ok(by_name.into_iter().flatten().collect());
-        }
-        if self.imus.len() == log_names.len() {
-            return Ok(self.imus.iter().collect());
-        }
-        Err(format!(
-            "cannot match the {} log IMUs to the {} chain IMUs ({}); name them with --kalibr-imus",
-            log_names.len(),
-            self.imus.len(),
-            self.imus
-                .iter()
-                .map(|i| i.name.as_str())
-                .collect::<Vec<_>>()
-                .join(", ")
-        ))
-    }
 }
 
 #[cfg(test)]
@@ -191,14 +135,6 @@ mod tests {
         assert_eq!(imu1.t_i_b[2][1], -0.9964795725883446);
         assert_eq!(imu1.gyroscope_noise_density, Some(0.00045426));
         assert_eq!(chain.imus[2].time_offset_s, Some(0.0008125000000000001));
-        let names: Vec<String> = (1..=5)
-            .map(|i| format!("csl_wlk_run1_imu{i}.csv"))
-            .collect();
-        let matched = chain.match_imus(&names, None).unwrap();
-        assert_eq!(
-            matched.iter().map(|m| m.name.as_str()).collect::<Vec<_>>(),
-            ["imu1", "imu2", "imu3", "imu4", "imu5"]
-        );
         // The rotation is orthonormal.
         let r = imu1.rotation_sensor_to_body();
         for i in 0..3 {

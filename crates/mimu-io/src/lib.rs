@@ -6,7 +6,8 @@
 //! - [`mcap_imu`]: ROS 2 MCAP with `sensor_msgs/msg/Imu` (CDR), one topic per IMU;
 //! - [`mimu_log_stream`]: the firmware's binary log (decoded by `mimu-log`);
 //! - [`openshoe`]: OpenShoe / Osmium MIMU binary packets (checksum, resync, skipped bytes);
-//! - [`calib`]: the calibration TOML; [`kalibr`] (+ [`yaml`]): Kalibr's imu chain (`T_i_b`);
+//! - [`calib`]: the calibration TOML; [`kalibr`] (+ [`yaml`]): Kalibr's imu chain (`T_i_b`),
+//!   [`kalibr_match`]: which chain IMU each log IMU is;
 //! - [`open`]: format detection and [`open_log`].
 //!
 //! Every error names the file, the line or byte offset and the reason ([`Error`]).
@@ -33,6 +34,7 @@ pub mod error;
 pub mod frame;
 pub mod grid;
 pub mod kalibr;
+pub mod kalibr_match;
 pub mod mcap_imu;
 pub mod mimu_log_stream;
 pub mod open;

@@ -10,6 +10,7 @@ use anyhow::{Context, bail};
 use mimu_allan::{Deviation, Options, Phase, analyze, deviation_at, fit};
 use mimu_core::calib::{SensorBiasEstimator, arw_from_sample_std};
 use mimu_io::kalibr::KalibrChain;
+use mimu_io::kalibr_match::Matching;
 use mimu_io::{Calibration, Frame, ImuCalibration};
 
 use super::log_input::{LogArgs, in_window, progress, report_stats, sections};
@@ -23,12 +24,25 @@ pub struct Args {
     /// Output calibration file (TOML).
     #[arg(short = 'o', long)]
     pub output: PathBuf,
-    /// Kalibr multi-IMU chain (yaml) whose T_i_b give the rotations sensor -> body.
+    /// Kalibr multi-IMU chain (yaml) whose T_i_b give the rotations sensor -> body. Each log
+    /// IMU is matched to a chain IMU by topic (an MCAP topic = the chain's rostopic) or by file
+    /// name (`run1_imu1.csv` is chain imu1), never by position: a log that names its IMUs only
+    /// by position (an array CSV's imu0, imu1, ...) needs --kalibr-map, and so does an unknown
+    /// or ambiguous name.
     #[arg(long)]
     pub kalibr_chain: Option<PathBuf>,
-    /// Chain names of the log's IMUs in order (e.g. imu1,imu2); default: matched by file name.
-    #[arg(long, value_delimiter = ',')]
+    /// Chain names of the log's IMUs in order (e.g. imu1,imu2).
+    #[arg(
+        long,
+        value_delimiter = ',',
+        requires = "kalibr_chain",
+        conflicts_with = "kalibr_map"
+    )]
     pub kalibr_imus: Vec<String>,
+    /// Which chain IMU each log IMU is: LOG=CHAIN pairs, comma separated, e.g.
+    /// `imu0=imu1,imu1=imu2` (a log IMU by its name, file stem or position imuI).
+    #[arg(long, value_delimiter = ',', value_parser = parse_pair, requires = "kalibr_chain")]
+    pub kalibr_map: Vec<(String, String)>,
     /// Use only the log from this time on, s after its first sample.
     #[arg(long)]
     pub from_s: Option<f64>,
@@ -45,6 +59,15 @@ pub struct Args {
     /// `gyroscope_random_walk`) instead of the static log; the bias still comes from the log.
     #[arg(long, requires = "kalibr_chain")]
     pub kalibr_noise: bool,
+}
+
+fn parse_pair(s: &str) -> Result<(String, String), String> {
+    match s.split_once('=') {
+        Some((a, b)) if !a.trim().is_empty() && !b.trim().is_empty() => {
+            Ok((a.trim().to_string(), b.trim().to_string()))
+        }
+        _ => Err(format!("`{s}` is not LOG_IMU=CHAIN_IMU")),
+    }
 }
 
 /// Overlapping Allan terms (summed over segments) needed at tau = 1 s before its ARW is used:
@@ -236,9 +259,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     if let Some(chain_path) = &args.kalibr_chain {
         let chain = KalibrChain::read(chain_path)?;
-        let names = (!args.kalibr_imus.is_empty()).then_some(args.kalibr_imus.as_slice());
+        let how = if !args.kalibr_imus.is_empty() {
+            Matching::Names(&args.kalibr_imus)
+        } else if !args.kalibr_map.is_empty() {
+            Matching::Map(&args.kalibr_map)
+        } else {
+            Matching::Auto
+        };
         let matched = chain
-            .match_imus(&meta.imu_names, names)
+            .match_imus(&meta.imu_names, how)
             .map_err(|e| anyhow::anyhow!("{}: {e}", chain_path.display()))?;
         let to_unit = mimu_io::GyroUnit::RadPerS.factor_to(unit);
         for (c, k) in imus.iter_mut().zip(matched) {
