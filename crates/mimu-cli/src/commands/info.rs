@@ -12,15 +12,23 @@ use mimu_io::{Calibration, Frame};
 
 use super::calib_check;
 use super::log_input::{LogArgs, progress, report_stats, sections};
+use super::saturation;
 
 /// Arguments of `mimu info`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
     pub log: LogArgs,
-    /// Gyro full scale, deg/s: samples at or beyond 99.9 % of it count as saturated.
-    #[arg(long, default_value_t = 2000.0)]
-    pub full_scale_dps: f64,
+    /// Gyro full-scale setting, deg/s [default: the binary log's header, else 2000]. A sample
+    /// counts as saturated when a gyro axis is within half an LSB of the clip level, 32767 LSB:
+    /// 32767 / 16.4 = 1997.99 deg/s for an MPU9150 at +-2000 deg/s (a log in rad/s is
+    /// compared in rad/s).
+    #[arg(long)]
+    pub full_scale_dps: Option<f64>,
+    /// Gyro sensitivity, LSB per deg/s [default: the MPU9150's for the full scale: 131, 65.5,
+    /// 32.8 or 16.4 at 250, 500, 1000 or 2000 deg/s; else 32768 / full scale].
+    #[arg(long)]
+    pub lsb_per_dps: Option<f64>,
     /// A run of identical 3-axis gyro readings at least this long counts as stuck, s.
     #[arg(long, default_value_t = 1.0)]
     pub stuck_s: f64,
@@ -65,7 +73,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let meta = reader.meta().clone();
     let n = meta.imu_count;
     let unit = meta.gyro_unit;
-    let full_scale = args.full_scale_dps * mimu_io::GyroUnit::DegPerS.factor_to(unit) * 0.999;
+    let clip = saturation::clip_level(
+        args.full_scale_dps,
+        args.lsb_per_dps,
+        meta.format,
+        args.log.log.as_deref(),
+    )?;
+    let full_scale = clip.threshold(unit);
     let bias: Vec<[f64; 3]> = match &args.calib {
         Some(path) => {
             let c = Calibration::read(path)?;
@@ -276,8 +290,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         writeln!(
             out,
-            "  saturated: {} samples (|gyro| >= 99.9 % of {} deg/s); stuck: {} runs of >= {} s, longest {} samples; invalid: {} samples",
-            s.saturated, args.full_scale_dps, s.stuck_runs, args.stuck_s, s.longest_run, s.invalid
+            "  saturated: {} samples (a gyro axis within half an LSB of the clip level {:.2} deg/s = 32767 LSB / {} LSB/(deg/s), full scale +-{} deg/s, {}); stuck: {} runs of >= {} s, longest {} samples; invalid: {} samples",
+            s.saturated,
+            clip.clip_dps(),
+            clip.lsb_per_dps,
+            clip.full_scale_dps,
+            clip.source,
+            s.stuck_runs,
+            args.stuck_s,
+            s.longest_run,
+            s.invalid
         )?;
     }
     let angle = unit.angle_unit();
