@@ -235,6 +235,7 @@ fn fuse_runs_the_kalman_method_and_the_shifted_ufir() {
         std::fs::read_to_string(p)
             .unwrap()
             .lines()
+            .filter(|l| !l.starts_with('#'))
             .skip(1)
             .map(|l| l.split(',').map(|c| c.parse().unwrap()).collect())
             .collect()

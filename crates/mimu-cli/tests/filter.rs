@@ -171,24 +171,27 @@ fn bad_input_names_file_line_and_column() {
     let headerless = temp_csv("noheader.csv", "0,1,2\n0.1,1,2\n");
     assert_fails(
         &["filter", headerless.to_str().unwrap()],
-        &["noheader.csv", "line 1", "no header"],
+        &["noheader.csv", "line 1", "header row"],
     );
 
     let ragged = temp_csv("ragged.csv", "t,gx\n0,1\n0.1,1,5\n");
     assert_fails(
         &["filter", ragged.to_str().unwrap()],
-        &["ragged.csv", "line 3", "3 cells"],
+        &["ragged.csv", "line 3", "3 columns, the header has 2"],
     );
 
     let header_only = temp_csv("header-only.csv", "t,gx\n");
     assert_fails(&["filter", header_only.to_str().unwrap()], &["no data"]);
 
     let empty = temp_csv("empty.csv", "");
-    assert_fails(&["filter", empty.to_str().unwrap()], &["empty file"]);
+    assert_fails(
+        &["filter", empty.to_str().unwrap()],
+        &["empty.csv", "the file is empty"],
+    );
 
     assert_fails(
         &["filter", "/nonexistent/mimu/input.csv"],
-        &["/nonexistent/mimu/input.csv", "cannot open"],
+        &["/nonexistent/mimu/input.csv", "No such file"],
     );
 
     let good = temp_csv("good.csv", "t,gx\n0,1\n");

@@ -56,7 +56,7 @@ fn write_inputs(log: &Path, calib: &Path) -> Vec<f64> {
 fn rms_after(path: &Path, truth: &[f64], from_s: f64) -> f64 {
     let text = std::fs::read_to_string(path).unwrap();
     let (mut se, mut n) = (0.0, 0);
-    for l in text.lines().skip(1) {
+    for l in text.lines().filter(|l| !l.starts_with('#')).skip(1) {
         let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
         let k = (v[0] * 200.0).round() as usize;
         if v[0] >= from_s {

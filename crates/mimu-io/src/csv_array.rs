@@ -113,6 +113,7 @@ impl ArrayCsvReader {
             path,
             &TableOptions {
                 time_unit: options.time_unit,
+                time_as_text: false,
             },
         )?;
         let bad = |reason: Reason| crate::Error::content(path, crate::Location::File, reason);

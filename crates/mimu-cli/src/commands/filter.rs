@@ -15,6 +15,8 @@ use mimu_core::ufir::{AlignedPolyUfir, PolyConfig};
 use mimu_io::table::names::Role;
 use mimu_io::table::{Column, TableOptions, TableReader};
 
+use super::paths::{Named, check_outputs, some};
+
 /// Arguments of `mimu filter`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -39,6 +41,13 @@ pub struct Args {
 
 /// Runs `mimu filter`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    check_outputs(
+        &[Named::new("IN", &args.input)],
+        &[some("-o", &args.output)]
+            .into_iter()
+            .flatten()
+            .collect::<Vec<_>>(),
+    )?;
     let cfg = PolyConfig {
         order: args.order,
         horizon: args.horizon,
@@ -46,7 +55,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let proto =
         AlignedPolyUfir::<f64>::new(cfg).map_err(|e| anyhow::anyhow!("invalid filter: {e}"))?;
-    let mut table = TableReader::open(&args.input, &TableOptions::default())?;
+    // the time columns are copied through as written
+    let mut table = TableReader::open(
+        &args.input,
+        &TableOptions {
+            time_unit: None,
+            time_as_text: true,
+        },
+    )?;
     let out: Box<dyn Write> = match &args.output {
         Some(path) => Box::new(BufWriter::new(
             File::create(path).with_context(|| format!("{}: cannot create", path.display()))?,

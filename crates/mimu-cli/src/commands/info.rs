@@ -2,6 +2,7 @@
 //! gaps and jitter, saturated or stuck samples, per-channel mean and std; with `--sections` the
 //! duration, mean rate and integrated angle of each section (bias-corrected with `--calib`).
 //! One streaming pass, flat memory.
+use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -9,16 +10,25 @@ use anyhow::bail;
 use mimu_core::calib::Welford;
 use mimu_io::{Calibration, Frame};
 
+use super::calib_check;
 use super::log_input::{LogArgs, progress, report_stats, sections};
+use super::saturation;
 
 /// Arguments of `mimu info`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     #[command(flatten)]
     pub log: LogArgs,
-    /// Gyro full scale, deg/s: samples at or beyond 99.9 % of it count as saturated.
-    #[arg(long, default_value_t = 2000.0)]
-    pub full_scale_dps: f64,
+    /// Gyro full-scale setting, deg/s [default: the binary log's header, else 2000]. A sample
+    /// counts as saturated when a gyro axis is within half an LSB of the clip level, 32767 LSB:
+    /// 32767 / 16.4 = 1997.99 deg/s for an MPU9150 at +-2000 deg/s (a log in rad/s is
+    /// compared in rad/s).
+    #[arg(long)]
+    pub full_scale_dps: Option<f64>,
+    /// Gyro sensitivity, LSB per deg/s [default: the MPU9150's for the full scale: 131, 65.5,
+    /// 32.8 or 16.4 at 250, 500, 1000 or 2000 deg/s; else 32768 / full scale].
+    #[arg(long)]
+    pub lsb_per_dps: Option<f64>,
     /// A run of identical 3-axis gyro readings at least this long counts as stuck, s.
     #[arg(long, default_value_t = 1.0)]
     pub stuck_s: f64,
@@ -58,13 +68,17 @@ struct SectionAcc {
 }
 
 /// One input stream as the file has it: messages, span, intervals, gaps.
-fn print_stream(s: &mimu_io::stream_stats::StreamStats) {
+fn print_stream(
+    out: &mut impl Write,
+    s: &mimu_io::stream_stats::StreamStats,
+) -> std::io::Result<()> {
     let ms = |v: Option<i64>| v.map_or("-".to_string(), |d| format!("{:.3}", d as f64 * 1e-6));
     let span = match (s.first_ns, s.last_ns) {
         (Some(a), Some(b)) => (b - a) as f64 * 1e-9,
         _ => 0.0,
     };
-    println!(
+    writeln!(
+        out,
         "input {}: {} messages over {span:.3} s ({}), intervals min {} / median {} / max {} ms, {} gap(s) over {} median intervals",
         s.name,
         s.messages,
@@ -75,7 +89,7 @@ fn print_stream(s: &mimu_io::stream_stats::StreamStats) {
         ms(s.max_interval_ns),
         s.gaps,
         mimu_io::stream_stats::GAP_MEDIANS
-    );
+    )
 }
 
 /// Runs `mimu info`.
@@ -84,10 +98,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let meta = reader.meta().clone();
     let n = meta.imu_count;
     let unit = meta.gyro_unit;
-    let full_scale = args.full_scale_dps * mimu_io::GyroUnit::DegPerS.factor_to(unit) * 0.999;
+    let clip = saturation::clip_level(
+        args.full_scale_dps,
+        args.lsb_per_dps,
+        meta.format,
+        args.log.log.as_deref(),
+    )?;
+    let full_scale = clip.threshold(unit);
     let bias: Vec<[f64; 3]> = match &args.calib {
         Some(path) => {
             let c = Calibration::read(path)?;
+            let rate = calib_check::log_rate(&args.log, meta.nominal_rate_hz)?;
+            calib_check::check(&c, path, &args.log.display(), rate, unit)?;
             if c.imu.len() != n {
                 return Err(mimu_io::Error::content(
                     path,
@@ -232,83 +254,108 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bail!("{}: no frames", args.log.display());
     };
     let duration = t_prev - t0;
-    println!("log: {}", args.log.display());
-    println!("format: {}", meta.format);
+    // io errors (a closed pipe) are returned, not panicked on as println! does
+    let mut out = std::io::stdout().lock();
+    writeln!(out, "log: {}", args.log.display())?;
+    writeln!(out, "format: {}", meta.format)?;
     if let Some(t) = &meta.time_note {
-        println!("time: {t}");
+        writeln!(out, "time: {t}")?;
     }
     for note in &meta.notes {
-        println!("note: {note}");
+        writeln!(out, "note: {note}")?;
     }
     let stats = reader.stats();
     for s in &stats.streams {
-        print_stream(s);
+        print_stream(&mut out, s)?;
     }
     if let Some(spread) = stats.max_stamp_spread_ns {
-        println!(
+        writeln!(
+            out,
             "stamps: the IMUs of one frame differ by at most {:.6} ms",
             spread as f64 * 1e-6
-        );
+        )?;
     }
-    println!("IMUs: {n} ({})", meta.imu_names.join(", "));
-    println!(
+    writeln!(out, "IMUs: {n} ({})", meta.imu_names.join(", "))?;
+    writeln!(
+        out,
         "channels: gyro x/y/z [{unit}]{}",
         meta.accel_unit
             .map(|u| format!(", accel x/y/z [{u}]"))
             .unwrap_or_default()
-    );
-    println!("frames: {frames}");
-    println!("duration: {duration:.3} s");
+    )?;
+    writeln!(out, "frames: {frames}")?;
+    writeln!(out, "duration: {duration:.3} s")?;
     match meta.nominal_rate_hz {
-        Some(r) => println!("rate: nominal {r:.3} Hz"),
-        None => println!("rate: nominal not stated"),
+        Some(r) => writeln!(out, "rate: nominal {r:.3} Hz")?,
+        None => writeln!(out, "rate: nominal not stated")?,
     }
     if frames > 1 {
-        println!("rate: measured {:.3} Hz", (frames - 1) as f64 / duration);
-        println!(
+        writeln!(
+            out,
+            "rate: measured {:.3} Hz",
+            (frames - 1) as f64 / duration
+        )?;
+        writeln!(
+            out,
             "sample interval: min {:.3} ms, mean {:.3} ms, max {:.3} ms, jitter (std) {:.3} ms",
             dt_min * 1e3,
             dt.mean().unwrap_or(0.0) * 1e3,
             dt_max * 1e3,
             dt.std().unwrap_or(0.0) * 1e3
-        );
+        )?;
         if nominal_period.is_some() {
-            println!("gaps: {dts_over} intervals longer than 1.5 nominal periods");
+            writeln!(
+                out,
+                "gaps: {dts_over} intervals longer than 1.5 nominal periods"
+            )?;
         }
     }
     for (i, s) in imus.iter().enumerate() {
-        println!("imu{i} ({}):", meta.imu_names[i]);
+        writeln!(out, "imu{i} ({}):", meta.imu_names[i])?;
         for (a, name) in ["gx", "gy", "gz"].iter().enumerate() {
-            println!(
+            writeln!(
+                out,
                 "  {name}: mean {:+.6} {unit}, std {:.6} {unit}",
                 s.gyro[a].mean().unwrap_or(f64::NAN),
                 s.gyro[a].std().unwrap_or(f64::NAN)
-            );
+            )?;
         }
         if let Some(u) = meta.accel_unit {
             for (a, name) in ["ax", "ay", "az"].iter().enumerate() {
-                println!(
+                writeln!(
+                    out,
                     "  {name}: mean {:+.6} {u}, std {:.6} {u}",
                     s.accel[a].mean().unwrap_or(f64::NAN),
                     s.accel[a].std().unwrap_or(f64::NAN)
-                );
+                )?;
             }
         }
-        println!(
-            "  saturated: {} samples (|gyro| >= 99.9 % of {} deg/s); stuck: {} runs of >= {} s, longest {} samples; invalid: {} samples",
-            s.saturated, args.full_scale_dps, s.stuck_runs, args.stuck_s, s.longest_run, s.invalid
-        );
+        writeln!(
+            out,
+            "  saturated: {} samples (a gyro axis within half an LSB of the clip level {:.2} deg/s = 32767 LSB / {} LSB/(deg/s), full scale +-{} deg/s, {}); stuck: {} runs of >= {} s, longest {} samples; invalid: {} samples",
+            s.saturated,
+            clip.clip_dps(),
+            clip.lsb_per_dps,
+            clip.full_scale_dps,
+            clip.source,
+            s.stuck_runs,
+            args.stuck_s,
+            s.longest_run,
+            s.invalid
+        )?;
     }
     let angle = unit.angle_unit();
     for sec in &sections {
         if sec.count == 0 {
-            println!(
+            writeln!(
+                out,
                 "section {}: no samples in {}..{}",
                 sec.name, sec.start, sec.end
-            );
+            )?;
             continue;
         }
-        println!(
+        writeln!(
+            out,
             "section {} (samples {}..{}, {:.3} s){}:",
             sec.name,
             sec.start,
@@ -319,10 +366,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             } else {
                 ""
             }
-        );
+        )?;
         for i in 0..n {
             let m = |a: usize| sec.sum[i][a] / sec.count as f64;
-            println!(
+            writeln!(
+                out,
                 "  imu{i}: mean rate [{:+.4}, {:+.4}, {:+.4}] {unit}, integrated angle [{:+.2}, {:+.2}, {:+.2}] {angle}",
                 m(0),
                 m(1),
@@ -330,7 +378,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 sec.angle[i][0],
                 sec.angle[i][1],
                 sec.angle[i][2]
-            );
+            )?;
         }
     }
     report_stats(&reader.stats());

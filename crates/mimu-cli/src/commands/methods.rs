@@ -261,11 +261,10 @@ impl Loaded {
         Ok(out)
     }
 
-    /// The sample rate from the median frame interval, Hz.
+    /// The mean sample rate over the log, Hz (the median interval misreads stamps quantised
+    /// to 1 ms, see `calib_check::mean_rate_hz`).
     pub fn rate_hz(&self) -> f64 {
-        let mut d: Vec<f64> = self.t_s.windows(2).map(|w| w[1] - w[0]).collect();
-        d.sort_by(f64::total_cmp);
-        1.0 / d[d.len() / 2]
+        super::calib_check::mean_rate_hz(&self.t_s).unwrap_or(f64::NAN)
     }
 }
 

@@ -4,6 +4,7 @@ use std::process::ExitCode;
 use crate::cli::{Cli, Command};
 
 pub mod allan;
+pub mod calib_check;
 pub mod calibrate;
 pub mod compare;
 pub mod convert;
@@ -14,8 +15,10 @@ pub mod horizon;
 pub mod info;
 pub mod log_input;
 pub mod methods;
+pub mod paths;
 pub mod plot;
 pub mod reproduce;
+pub mod saturation;
 pub mod simulate;
 pub mod truth;
 

@@ -6,10 +6,13 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use mimu_core::calib::SensorCalib;
 use mimu_core::frame::Rotation;
-use mimu_io::text::{LineReader, is_comment_or_blank, parse_f64};
+use mimu_io::table::names::{Quantity, Role};
+use mimu_io::table::{TableOptions, TableReader, TimeSource};
 use mimu_io::{Calibration, Frame, Location, Reason};
 
+use super::calib_check;
 use super::log_input::LogArgs;
+use super::paths::{Named, check_outputs, some};
 use crate::plot::timeseries::TimeSeries;
 
 /// Arguments of `mimu plot`.
@@ -37,6 +40,10 @@ pub struct Args {
 
 /// Runs `mimu plot`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let mut inputs = args.log.named();
+    inputs.extend(some("--fused", &args.fused));
+    inputs.extend(some("--calib", &args.calib));
+    check_outputs(&inputs, &[Named::new("-o", &args.output)])?;
     let axis = match args.axis.as_str() {
         "x" => 0,
         "y" => 1,
@@ -48,13 +55,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut reader = args.log.open()?;
     let meta = reader.meta().clone();
     let mut frame = Frame::for_meta(&meta);
-    let (mut t_first, mut t_last) = (None, 0.0);
+    let (mut t_first, mut t_last) = (None, 0i64);
     while reader.next_frame(&mut frame)? {
-        t_first.get_or_insert(frame.t_s());
-        t_last = frame.t_s();
+        t_first.get_or_insert(frame.t_ns);
+        t_last = frame.t_ns;
     }
-    let t0 = t_first.context("the log has no frames")?;
-    let span = t_last - t0;
+    let t0_ns = t_first.context("the log has no frames")?;
+    let span = (t_last - t0_ns) as f64 * 1e-9;
     let zoom = match &args.zoom {
         Some(z) => {
             let (a, b) = z
@@ -77,6 +84,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let sensors: Option<Vec<SensorCalib<f64>>> = match &args.calib {
         Some(path) => {
             let c = Calibration::read(path)?;
+            let rate = calib_check::log_rate(&args.log, meta.nominal_rate_hz)?;
+            calib_check::check(&c, path, &args.log.display(), rate, meta.gyro_unit)?;
             if c.imu.len() != meta.imu_count {
                 return Err(mimu_io::Error::content(
                     path,
@@ -116,7 +125,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     // Pass 2: the values.
     let mut reader = args.log.open()?;
     while reader.next_frame(&mut frame)? {
-        let t = frame.t_s() - t0;
+        let t = (frame.t_ns - t0_ns) as f64 * 1e-9;
         for i in 0..meta.imu_count {
             if !frame.valid[i] {
                 continue;
@@ -129,41 +138,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     if let Some(path) = &args.fused {
-        let mut lines = LineReader::open(path)?;
-        let mut header = false;
-        while lines.advance()? {
-            let line = lines.current();
-            if is_comment_or_blank(line) {
-                continue;
-            }
-            if !header {
-                if line != b"t,gx,gy,gz" {
-                    return Err(lines
-                        .error(Reason::BadHeader(
-                            "a fused CSV starts with t,gx,gy,gz".into(),
-                        ))
-                        .into());
-                }
-                header = true;
-                continue;
-            }
-            let cells: Vec<&[u8]> = line.split(|&b| b == b',').collect();
-            if cells.len() != 4 {
-                return Err(lines
-                    .error(Reason::ColumnCount {
-                        expected: 4,
-                        found: cells.len(),
-                    })
-                    .into());
-            }
-            let names = ["t", "gx", "gy", "gz"];
-            let t = parse_f64(cells[0], 1, names[0]).map_err(|r| lines.error(r))?;
-            let v = parse_f64(cells[axis + 1], axis + 2, names[axis + 1])
-                .map_err(|r| lines.error(r))?;
-            ts.push_fused(t - t0, v);
+        // any CSV with a time column and gx/gy/gz (mimu fuse writes `t,gx,gy,gz`)
+        let mut table = TableReader::open(path, &TableOptions::default())?;
+        let col = table
+            .columns()
+            .iter()
+            .position(|c| {
+                matches!(c.role, Role::Channel { quantity: Quantity::Gyro, axis: a, .. } if a == axis)
+            })
+            .ok_or_else(|| {
+                mimu_io::Error::content(
+                    path,
+                    Location::Line(table.header_line()),
+                    Reason::BadHeader(format!(
+                        "a fused CSV needs a time column and gx, gy, gz (no gyro {} column)",
+                        ["x", "y", "z"][axis]
+                    )),
+                )
+            })?;
+        if matches!(table.time_source(), TimeSource::None) {
+            bail!("{}: a fused CSV needs a time column", path.display());
         }
-        if !header {
-            return Err(lines.error(Reason::NoData).into());
+        while table.next_row()? {
+            let t_ns = table.t_ns()?.unwrap_or(0);
+            ts.push_fused((t_ns - t0_ns) as f64 * 1e-9, table.required(col)?);
+        }
+        if table.rows() == 0 {
+            return Err(table.error(Reason::NoData).into());
         }
     }
     let name = ["x", "y", "z"][axis];

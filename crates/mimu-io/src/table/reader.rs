@@ -21,6 +21,9 @@ pub const TIME_PROBE_ROWS: usize = 4096;
 pub struct TableOptions {
     /// The unit of the time column, overriding what the header states or the values suggest.
     pub time_unit: Option<TimeUnit>,
+    /// Leave time columns as text: no unit decided, no stamps, no order check (for a reader
+    /// that only copies them through, as `mimu filter` does).
+    pub time_as_text: bool,
 }
 
 /// One column of a table.
@@ -240,7 +243,9 @@ impl TableReader {
             });
         }
         reader.read_units_row()?;
-        reader.choose_time(header_line, options)?;
+        if !options.time_as_text {
+            reader.choose_time(header_line, options)?;
+        }
         Ok(reader)
     }
 

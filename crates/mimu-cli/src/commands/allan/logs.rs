@@ -303,7 +303,13 @@ pub(super) fn read_csv(
 ) -> anyhow::Result<Table> {
     use mimu_io::table::names::{Quantity, Role};
     use mimu_io::table::{TableOptions, TableReader, TimeSource};
-    let mut t = TableReader::open(path, &TableOptions { time_unit })?;
+    let mut t = TableReader::open(
+        path,
+        &TableOptions {
+            time_unit,
+            time_as_text: false,
+        },
+    )?;
     let header: Vec<mimu_io::table::Column> = t.columns().to_vec();
     let is_time = |c: &mimu_io::table::Column| matches!(c.role, Role::Time(_));
     let wanted: Vec<usize> = match columns {
