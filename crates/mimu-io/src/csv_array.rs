@@ -20,6 +20,9 @@ pub struct ReadOptions {
     /// Largest gap [s] between two samples of one IMU that may be interpolated across on the grid
     /// (default: 2.5 grid periods).
     pub max_gap_s: Option<f64>,
+    /// The topics of a ROS log (MCAP, ROS 2 or ROS 1 bag) to read, one IMU each, in this order;
+    /// empty: every `sensor_msgs/Imu` / `sensor_msgs/msg/Imu` topic.
+    pub topics: Vec<String>,
 }
 
 #[derive(Debug, Clone, Copy)]

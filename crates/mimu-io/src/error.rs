@@ -88,19 +88,64 @@ pub enum Reason {
     /// A malformed binary record.
     #[error("bad record: {0}")]
     BadRecord(String),
+    /// An SQLite database (a ROS 2 `.db3` file) that cannot be read.
+    #[error("SQLite: {0}")]
+    Database(String),
+    /// A ROS log without an IMU topic.
+    #[error("no sensor_msgs/Imu topic; the topics are: {topics}")]
+    NoImuTopic {
+        /// The topics there are, with their message types.
+        topics: String,
+    },
+    /// A topic asked for that the log does not have.
+    #[error("no topic `{topic}`; the topics are: {topics}")]
+    NoSuchTopic {
+        /// The topic asked for.
+        topic: String,
+        /// The topics there are, with their message types.
+        topics: String,
+    },
+    /// A topic asked for whose messages are not IMU messages.
+    #[error("topic `{topic}` is a {message_type}, not a sensor_msgs/Imu; the topics are: {topics}")]
+    NotAnImuTopic {
+        /// The topic asked for.
+        topic: String,
+        /// Its message type.
+        message_type: String,
+        /// The topics there are, with their message types.
+        topics: String,
+    },
+    /// A message of a topic stamped not after the one before it.
+    #[error(
+        "{topic} message {message}: stamp {} s is not after the previous stamp {} s (stamps must increase within a topic)",
+        crate::topics::ns_as_seconds(*t_ns),
+        crate::topics::ns_as_seconds(*previous_ns)
+    )]
+    TopicTimeNotIncreasing {
+        /// The topic.
+        topic: String,
+        /// 1-based index of the message within the topic.
+        message: u64,
+        /// The stamp of the message before [ns].
+        previous_ns: i64,
+        /// The stamp of this message [ns].
+        t_ns: i64,
+    },
 }
 
 /// An error reading or writing a mimu file.
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
     /// The operating system failed to read or write the file.
-    #[error("{file}: {source}")]
+    ///
+    /// The OS error is part of the message and deliberately not also the error's `source()`:
+    /// a chain printer (anyhow's `{:#}`) would print it twice.
+    #[error("{file}: {os_error}")]
     Io {
         /// The file.
         file: String,
         /// The OS error.
-        #[source]
-        source: std::io::Error,
+        os_error: std::io::Error,
     },
     /// The content of the file is wrong.
     #[error("{file}{location}: {reason}")]
@@ -116,10 +161,10 @@ pub enum Error {
 
 impl Error {
     /// An I/O error on `path`.
-    pub fn io(path: &Path, source: std::io::Error) -> Self {
+    pub fn io(path: &Path, os_error: std::io::Error) -> Self {
         Error::Io {
             file: path.display().to_string(),
-            source,
+            os_error,
         }
     }
 

@@ -93,6 +93,11 @@ pub enum Format {
     Euroc,
     /// ROS 2 MCAP with `sensor_msgs/msg/Imu` (CDR), one topic per IMU, put on a common grid.
     Mcap,
+    /// ROS 2 bag (a directory with `metadata.yaml`, sqlite3 or mcap storage, or one `.db3` file)
+    /// with `sensor_msgs/msg/Imu`, one topic per IMU, put on a common grid.
+    Ros2Bag,
+    /// ROS 1 bag (format 2.0) with `sensor_msgs/Imu`, one topic per IMU, put on a common grid.
+    Ros1Bag,
     /// OpenShoe / Osmium MIMU binary packets.
     OpenShoe,
     /// The mimu firmware's own binary log.
@@ -107,6 +112,8 @@ impl fmt::Display for Format {
             Format::RosCsv => "ROS-style CSV, one file per IMU",
             Format::Euroc => "EuRoC imu CSV",
             Format::Mcap => "ROS 2 MCAP (sensor_msgs/msg/Imu)",
+            Format::Ros2Bag => "ROS 2 bag (sensor_msgs/msg/Imu)",
+            Format::Ros1Bag => "ROS 1 bag (sensor_msgs/Imu)",
             Format::OpenShoe => "OpenShoe / Osmium MIMU packets",
             Format::MimuLog => "mimu firmware binary log",
         })

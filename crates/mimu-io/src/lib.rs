@@ -4,6 +4,11 @@
 //! - [`per_imu`] + [`grid`]: one CSV per IMU (ROS style, EuRoC), put on a common time grid with a
 //!   gap bound (beyond it samples are invalid, never invented);
 //! - [`mcap_imu`]: ROS 2 MCAP with `sensor_msgs/msg/Imu` (CDR), one topic per IMU;
+//! - [`ros2_bag`]: ROS 2 bag directories (`metadata.yaml` + `.db3` or `.mcap` files, split bags
+//!   too), SQLite storage through `rusqlite`, MCAP storage through [`mcap_imu`];
+//! - [`ros1_bag`]: ROS 1 bags (format 2.0, chunks none / bz2 / lz4) with `sensor_msgs/Imu`;
+//! - [`topics`]: the topic choice of the ROS readers ([`ReadOptions::topics`]) and the checks of
+//!   each topic's messages;
 //! - [`mimu_log_stream`]: the firmware's binary log (decoded by `mimu-log`);
 //! - [`openshoe`]: OpenShoe / Osmium MIMU binary packets (checksum, resync, skipped bytes);
 //! - [`calib`]: the calibration TOML; [`kalibr`] (+ [`yaml`]): Kalibr's imu chain (`T_i_b`);
@@ -38,7 +43,10 @@ pub mod mimu_log_stream;
 pub mod open;
 pub mod openshoe;
 pub mod per_imu;
+pub mod ros1_bag;
+pub mod ros2_bag;
 pub mod text;
+pub mod topics;
 mod window;
 pub mod yaml;
 

@@ -2,7 +2,8 @@
 //!
 //! The file is streamed with the `mcap` crate's linear reader (no memory map, flat memory): one
 //! pass lists the IMU topics, then each topic is read by its own stream, so the topics can be put
-//! on a common grid like one CSV per IMU. Time is the message's `header.stamp` (its log time if the
+//! on a common grid like one CSV per IMU. The topics read are every `sensor_msgs/msg/Imu` topic
+//! or those asked for ([`crate::ReadOptions::topics`]). Time is the message's `header.stamp` (its log time if the
 //! stamp is zero); angular velocity is in rad/s, linear acceleration in m/s^2.
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -14,6 +15,7 @@ use mcap::sans_io::linear_reader::{LinearReadEvent, LinearReader, LinearReaderOp
 
 use crate::error::{Error, Location, Reason, Result};
 use crate::per_imu::{ImuSample, SampleStream};
+use crate::topics::{TopicCheck, TopicInfo, select};
 
 /// The first bytes of an MCAP file.
 pub const MAGIC: &[u8] = b"\x89MCAP0\r\n";
@@ -183,40 +185,54 @@ fn for_each_record_inner(
     Ok(true)
 }
 
-/// The IMU topics of an MCAP file: (channel id, topic), in topic order.
-pub fn imu_topics(path: &Path) -> Result<Vec<(u16, String)>> {
+/// Every topic of an MCAP file with its message type (schema name) and channel id, in topic
+/// order. A topic is a readable IMU topic when its schema is `sensor_msgs/msg/Imu` and its
+/// messages are CDR.
+pub fn topics(path: &Path) -> Result<Vec<(u16, TopicInfo)>> {
     let mut file = File::open(path).map_err(|e| Error::io(path, e))?;
     let mut reader = linear_reader(&file);
     let mut schemas: BTreeMap<u16, String> = BTreeMap::new();
-    let mut topics: BTreeMap<String, u16> = BTreeMap::new();
+    let mut topics: BTreeMap<String, (u16, TopicInfo)> = BTreeMap::new();
     for_each_record(path, &mut file, &mut reader, &mut |record| {
         match record {
             Record::Schema { header, .. } => {
                 schemas.insert(header.id, header.name);
             }
             Record::Channel(channel) => {
-                let is_imu =
-                    schemas.get(&channel.schema_id).map(String::as_str) == Some(IMU_SCHEMA);
-                if is_imu && channel.message_encoding == "cdr" {
-                    topics.insert(channel.topic, channel.id);
-                }
+                let message_type = schemas
+                    .get(&channel.schema_id)
+                    .cloned()
+                    .unwrap_or_else(|| format!("no schema, {}", channel.message_encoding));
+                let readable_imu = message_type == IMU_SCHEMA && channel.message_encoding == "cdr";
+                topics.entry(channel.topic.clone()).or_insert((
+                    channel.id,
+                    TopicInfo {
+                        name: channel.topic,
+                        message_type,
+                        readable_imu,
+                    },
+                ));
             }
             _ => {}
         }
         Ok(true)
     })?;
-    if topics.is_empty() {
-        return Err(Error::content(path, Location::File, Reason::NoData));
-    }
-    Ok(topics.into_iter().map(|(t, id)| (id, t)).collect())
+    Ok(topics.into_values().collect())
 }
 
-/// One stream per IMU topic of the file.
-pub fn open_topics(path: &Path) -> Result<Vec<Box<dyn SampleStream>>> {
-    let topics = imu_topics(path)?;
+/// One stream per IMU topic of the file: every `sensor_msgs/msg/Imu` topic when `wanted` is
+/// empty, else the topics of `wanted` (see [`crate::topics::select`]).
+pub fn open_topics(path: &Path, wanted: &[String]) -> Result<Vec<Box<dyn SampleStream>>> {
+    let all = topics(path)?;
+    let infos: Vec<TopicInfo> = all.iter().map(|(_, t)| t.clone()).collect();
     let mut streams: Vec<Box<dyn SampleStream>> = Vec::new();
-    for (channel, topic) in topics {
-        streams.push(Box::new(McapTopicStream::open(path, channel, topic)?));
+    for chosen in select(path, &infos, wanted)? {
+        let channel = all
+            .iter()
+            .find(|(_, t)| t.name == chosen.name)
+            .map(|(id, _)| *id)
+            .unwrap_or_default();
+        streams.push(Box::new(McapTopicStream::open(path, channel, chosen.name)?));
     }
     Ok(streams)
 }
@@ -228,8 +244,7 @@ pub struct McapTopicStream {
     reader: LinearReader,
     channel: u16,
     topic: String,
-    last_t_ns: Option<i64>,
-    count: u64,
+    check: TopicCheck,
     ended: bool,
 }
 
@@ -242,24 +257,17 @@ impl McapTopicStream {
             reader: linear_reader(&file),
             file,
             channel,
+            check: TopicCheck::new(path, &topic),
             topic,
-            last_t_ns: None,
-            count: 0,
             ended: false,
         })
     }
-}
 
-impl SampleStream for McapTopicStream {
-    fn name(&self) -> &str {
-        &self.topic
-    }
-
-    fn has_accel(&self) -> bool {
-        true
-    }
-
-    fn next_sample(&mut self) -> Result<Option<ImuSample>> {
+    /// The next message of the topic decoded (an `Err` inside when it does not decode), not
+    /// checked; `None` at the end of the file.
+    pub(crate) fn next_decoded(
+        &mut self,
+    ) -> Result<Option<std::result::Result<ImuSample, String>>> {
         if self.ended {
             return Ok(None);
         }
@@ -275,7 +283,7 @@ impl SampleStream for McapTopicStream {
                 {
                     found = Some(decode_imu(&data).map(|(t_ns, w, a)| ImuSample {
                         t_ns: if t_ns == 0 {
-                            header.log_time as i64
+                            i64::try_from(header.log_time).unwrap_or(i64::MAX)
                         } else {
                             t_ns
                         },
@@ -290,46 +298,25 @@ impl SampleStream for McapTopicStream {
         if finished {
             self.ended = true;
         }
-        let Some(found) = found else {
-            return Ok(None);
-        };
-        self.count += 1;
-        let sample = found.map_err(|why| {
-            Error::content(
-                &self.path,
-                Location::File,
-                Reason::BadRecord(format!("{} message {}: {why}", self.topic, self.count)),
-            )
-        })?;
-        if sample
-            .gyro
-            .iter()
-            .chain(sample.accel.iter())
-            .any(|v| !v.is_finite())
-        {
-            return Err(Error::content(
-                &self.path,
-                Location::File,
-                Reason::Invalid(format!(
-                    "{} message {}: a value is not finite",
-                    self.topic, self.count
-                )),
-            ));
+        Ok(found)
+    }
+}
+
+impl SampleStream for McapTopicStream {
+    fn name(&self) -> &str {
+        &self.topic
+    }
+
+    fn has_accel(&self) -> bool {
+        true
+    }
+
+    fn next_sample(&mut self) -> Result<Option<ImuSample>> {
+        match self.next_decoded()? {
+            None => Ok(None),
+            Some(Err(why)) => Err(self.check.bad_message(Location::File, &why)),
+            Some(Ok(sample)) => self.check.accept(Location::File, sample).map(Some),
         }
-        if let Some(prev) = self.last_t_ns
-            && sample.t_ns <= prev
-        {
-            return Err(Error::content(
-                &self.path,
-                Location::File,
-                Reason::NonMonotonicTime {
-                    previous_s: prev as f64 * 1e-9,
-                    t_s: sample.t_ns as f64 * 1e-9,
-                },
-            ));
-        }
-        self.last_t_ns = Some(sample.t_ns);
-        Ok(Some(sample))
     }
 }
 

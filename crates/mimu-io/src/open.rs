@@ -7,13 +7,30 @@ use crate::error::{Error, Location, Reason, Result};
 use crate::frame::{Format, FrameReader, GyroUnit};
 use crate::grid::GridReader;
 use crate::per_imu::{self, PerImuCsv, SampleStream};
-use crate::{mcap_imu, openshoe};
+use crate::{mcap_imu, openshoe, ros1_bag, ros2_bag};
 
 /// Bytes looked at to detect a format.
 const HEAD: usize = 8192;
 
-/// Detects the format of one file from its first bytes.
+/// Detects the format of one file from its first bytes, or of a directory: a ROS 2 bag when it
+/// has a `metadata.yaml` (an error otherwise). A `metadata.yaml` itself is its bag.
 pub fn detect(path: &Path) -> Result<Format> {
+    if path.is_dir() {
+        if ros2_bag::is_bag_dir(path) {
+            return Ok(Format::Ros2Bag);
+        }
+        return Err(Error::content(
+            path,
+            Location::File,
+            Reason::Invalid(format!(
+                "a directory, not a log (no {}: not a ROS 2 bag)",
+                ros2_bag::METADATA
+            )),
+        ));
+    }
+    if path.file_name().is_some_and(|n| n == ros2_bag::METADATA) {
+        return Ok(Format::Ros2Bag);
+    }
     let mut file = std::fs::File::open(path).map_err(|e| Error::io(path, e))?;
     let mut head = vec![0u8; HEAD];
     let mut n = 0;
@@ -31,6 +48,12 @@ pub fn detect(path: &Path) -> Result<Format> {
     if head.starts_with(mcap_imu::MAGIC) {
         return Ok(Format::Mcap);
     }
+    if head.starts_with(ros1_bag::MAGIC_ANY_VERSION) {
+        return Ok(Format::Ros1Bag);
+    }
+    if head.starts_with(ros2_bag::SQLITE_MAGIC) {
+        return Ok(Format::Ros2Bag);
+    }
     if crate::mimu_log_stream::detect(&head) {
         return Ok(Format::MimuLog);
     }
@@ -46,7 +69,8 @@ pub fn detect(path: &Path) -> Result<Format> {
         }
         Err(_) => {
             return Err(unknown(
-                "binary content that is neither MCAP, a mimu log nor OpenShoe packets".into(),
+                "binary content that is neither MCAP, a ROS bag, a mimu log nor OpenShoe packets"
+                    .into(),
             ));
         }
     };
@@ -79,8 +103,9 @@ pub fn detect(path: &Path) -> Result<Format> {
 
 /// Opens one or more files as one array log.
 ///
-/// One file: any format (a per-IMU CSV alone is an array of one; an MCAP gives one IMU per
-/// `sensor_msgs/msg/Imu` topic). Several files: one per IMU, each a ROS-style or EuRoC CSV, put on
+/// One file: any format (a per-IMU CSV alone is an array of one; an MCAP, a ROS 2 bag (its
+/// directory, its `metadata.yaml` or one `.db3`) or a ROS 1 bag gives one IMU per IMU topic, or
+/// per topic of [`ReadOptions::topics`]). Several files: one per IMU, each a ROS-style or EuRoC CSV, put on
 /// a common grid (see [`GridReader`]).
 pub fn open_log(paths: &[PathBuf], options: &ReadOptions) -> Result<Box<dyn FrameReader>> {
     let Some(first) = paths.first() else {
@@ -90,8 +115,22 @@ pub fn open_log(paths: &[PathBuf], options: &ReadOptions) -> Result<Box<dyn Fram
             Reason::Invalid("no log given".into()),
         ));
     };
+    let topics_in = |format: Format| {
+        let ros = matches!(format, Format::Mcap | Format::Ros2Bag | Format::Ros1Bag);
+        if options.topics.is_empty() || ros {
+            return Ok(());
+        }
+        Err(Error::content(
+            first,
+            Location::File,
+            Reason::Invalid(format!(
+                "is a {format}: topics are chosen in a ROS log (MCAP, ROS 2 or ROS 1 bag)"
+            )),
+        ))
+    };
     if paths.len() == 1 {
         let format = detect(first)?;
+        topics_in(format)?;
         return match format {
             Format::ArrayCsv | Format::SampleIndexCsv => {
                 Ok(Box::new(ArrayCsvReader::open(first, options)?))
@@ -108,8 +147,16 @@ pub fn open_log(paths: &[PathBuf], options: &ReadOptions) -> Result<Box<dyn Fram
                 )?))
             }
             Format::Mcap => {
-                let streams = mcap_imu::open_topics(first)?;
+                let streams = mcap_imu::open_topics(first, &options.topics)?;
                 grid(streams, Format::Mcap, options)
+            }
+            Format::Ros2Bag => {
+                let streams = ros2_bag::open_topics(first, &options.topics)?;
+                grid(streams, Format::Ros2Bag, options)
+            }
+            Format::Ros1Bag => {
+                let streams = ros1_bag::open_topics(first, &options.topics)?;
+                grid(streams, Format::Ros1Bag, options)
             }
             Format::RosCsv | Format::Euroc => {
                 let stream = PerImuCsv::open(first)?;
@@ -117,6 +164,7 @@ pub fn open_log(paths: &[PathBuf], options: &ReadOptions) -> Result<Box<dyn Fram
             }
         };
     }
+    topics_in(Format::RosCsv)?;
     let mut streams: Vec<Box<dyn SampleStream>> = Vec::new();
     let mut format = None;
     for path in paths {

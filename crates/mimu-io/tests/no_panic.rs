@@ -67,6 +67,25 @@ proptest! {
     }
 
     #[test]
+    fn arbitrary_bytes_after_the_ros_bag_and_sqlite_magic(bytes in proptest::collection::vec(any::<u8>(), 0..600), sqlite in any::<bool>()) {
+        let magic: &[u8] = if sqlite { mimu_io::ros2_bag::SQLITE_MAGIC } else { mimu_io::ros1_bag::MAGIC };
+        read_everything(&[magic, &bytes].concat(), "rosmagic");
+    }
+
+    #[test]
+    fn damaged_ros1_bags(flips in proptest::collection::vec((0usize..1 << 20, any::<u8>()), 1..8), cut in 0usize..1 << 20, which in 0usize..3) {
+        let name = ["ros1.bag", "ros1_bz2.bag", "ros1_lz4.bag"][which];
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data/bags").join(name);
+        let mut bytes = std::fs::read(&path).expect("the repository's test bags");
+        for (at, v) in flips {
+            let at = at % bytes.len();
+            bytes[at] ^= v;
+        }
+        bytes.truncate(cut % (bytes.len() + 1));
+        read_everything(&bytes, "ros1");
+    }
+
+    #[test]
     fn arbitrary_text_csv(body in "[0-9a-zA-Z.,#=\\-\n ]{0,300}", header in prop::sample::select(vec![
         "t,imu0.gx,imu0.gy,imu0.gz\n", "t,gx,gy,gz,ax,ay,az\n", "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1]\n", "n_samples,gyr_x,gyr_y,gyr_z\n",
     ])) {

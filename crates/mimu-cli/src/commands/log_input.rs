@@ -67,6 +67,7 @@ impl LogArgs {
             gyro_unit: self.gyro_unit,
             rate_hz: self.rate_hz,
             max_gap_s: self.max_gap_ms.map(|g| g * 1e-3),
+            topics: Vec::new(),
         })
     }
 

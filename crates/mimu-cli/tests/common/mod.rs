@@ -48,8 +48,14 @@ pub fn fuse(log: &Path, calib: &Path, args: &[&str]) -> Output {
 
 /// The repository's real data sets, `tests/data/` (each with its LICENSE and PROVENANCE).
 pub fn data_dir(set: &str) -> PathBuf {
-    let d = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../tests/data").join(set);
-    assert!(d.is_dir(), "{}: the repository's test data is missing", d.display());
+    let d = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../tests/data")
+        .join(set);
+    assert!(
+        d.is_dir(),
+        "{}: the repository's test data is missing",
+        d.display()
+    );
     d
 }
 

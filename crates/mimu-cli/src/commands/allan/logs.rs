@@ -175,7 +175,7 @@ pub(super) fn stamped_streams(path: &Path) -> anyhow::Result<Option<Vec<NamedStr
         Ok(mimu_io::Format::RosCsv | mimu_io::Format::Euroc) if first_stamp_is_whole(path) => {
             vec![Box::new(PerImuCsv::open(path)?)]
         }
-        Ok(mimu_io::Format::Mcap) => mimu_io::mcap_imu::open_topics(path)?,
+        Ok(mimu_io::Format::Mcap) => mimu_io::mcap_imu::open_topics(path, &[])?,
         _ => return Ok(None),
     };
     let one = streams.len() == 1;
