@@ -10,8 +10,10 @@ use mimu_io::{FrameReader, GyroUnit, ReadOptions, ReadStats};
 /// Which log to read and how.
 #[derive(Debug, Clone, clap::Args)]
 pub struct LogArgs {
-    /// The log: mimu array CSV, imucal CSV, ROS-style or EuRoC CSV, ROS 2 MCAP, OpenShoe packets
-    /// or mimu binary log (detected from the content). Omit it and give --imu per IMU instead.
+    /// The log: mimu array CSV, imucal CSV, ROS-style or EuRoC CSV, ROS 2 MCAP, ROS 2 bag (its
+    /// directory with metadata.yaml and .db3 or .mcap files, or one .db3), ROS 1 bag (.bag),
+    /// OpenShoe packets or mimu binary log (detected from the content). Omit it and give --imu per
+    /// IMU instead.
     pub log: Option<PathBuf>,
     /// One file per IMU of one array (ROS-style `t,gx,gy,gz,ax,ay,az` or EuRoC), in IMU order;
     /// repeat once per IMU. They are put on a common time grid.
@@ -28,6 +30,10 @@ pub struct LogArgs {
     /// (default 2.5 grid periods); beyond it the IMU is invalid there, never invented.
     #[arg(long)]
     pub max_gap_ms: Option<f64>,
+    /// The IMU topics of a ROS log (MCAP, ROS 2 or ROS 1 bag) to read, one IMU each, in this
+    /// order; repeat it or give a comma list [default: every sensor_msgs/Imu topic].
+    #[arg(long = "topic", value_name = "TOPIC", value_delimiter = ',')]
+    pub topic: Vec<String>,
 }
 
 fn parse_unit(s: &str) -> Result<GyroUnit, String> {
@@ -67,7 +73,7 @@ impl LogArgs {
             gyro_unit: self.gyro_unit,
             rate_hz: self.rate_hz,
             max_gap_s: self.max_gap_ms.map(|g| g * 1e-3),
-            topics: Vec::new(),
+            topics: self.topic.clone(),
         })
     }
 

@@ -169,13 +169,31 @@ pub(super) type NamedStream = (Option<String>, Box<dyn SampleStream>);
 
 /// The single-IMU streams of a log with nanosecond stamps, each with the channel-name prefix it
 /// gets (none when there is one stream): a ROS-style or EuRoC per-IMU CSV stamped in ns (see
-/// [`first_stamp_is_whole`]), or every IMU topic of an MCAP file. `None` for any other input.
-pub(super) fn stamped_streams(path: &Path) -> anyhow::Result<Option<Vec<NamedStream>>> {
-    let streams: Vec<Box<dyn SampleStream>> = match mimu_io::detect(path) {
-        Ok(mimu_io::Format::RosCsv | mimu_io::Format::Euroc) if first_stamp_is_whole(path) => {
+/// [`first_stamp_is_whole`]), or the IMU topics of a ROS log (MCAP, ROS 2 bag, ROS 1 bag):
+/// every one, or those of `topics`. `None` for any other input (where `topics` must be empty).
+pub(super) fn stamped_streams(
+    path: &Path,
+    topics: &[String],
+) -> anyhow::Result<Option<Vec<NamedStream>>> {
+    use mimu_io::Format;
+    let format = mimu_io::detect(path);
+    let streams: Vec<Box<dyn SampleStream>> = match format {
+        Ok(Format::Mcap) => mimu_io::mcap_imu::open_topics(path, topics)?,
+        Ok(Format::Ros2Bag) => mimu_io::ros2_bag::open_topics(path, topics)?,
+        Ok(Format::Ros1Bag) => mimu_io::ros1_bag::open_topics(path, topics)?,
+        // a directory that is not a bag: the same one-line error as the other commands
+        Err(e) if path.is_dir() => return Err(e.into()),
+        Ok(other) if !topics.is_empty() => bail!(
+            "{}: --topic is for ROS logs (MCAP, ROS 2 or ROS 1 bag); this is a {other}",
+            path.display()
+        ),
+        Err(_) if !topics.is_empty() => bail!(
+            "{}: --topic is for ROS logs (MCAP, ROS 2 or ROS 1 bag)",
+            path.display()
+        ),
+        Ok(Format::RosCsv | Format::Euroc) if first_stamp_is_whole(path) => {
             vec![Box::new(PerImuCsv::open(path)?)]
         }
-        Ok(mimu_io::Format::Mcap) => mimu_io::mcap_imu::open_topics(path, &[])?,
         _ => return Ok(None),
     };
     let one = streams.len() == 1;

@@ -23,10 +23,15 @@ use logs::{is_other_format, read_log, read_stream, stamped_streams};
 pub struct Args {
     /// Plain text with one number per line (needs --rate), or a CSV with a header: column `t`
     /// (seconds) gives the rate, every other column is a channel (`gx[deg/s]` names its unit).
-    /// Logs with nanosecond stamps (ROS-style `t,gx,..` or EuRoC per-IMU CSV, ROS 2 MCAP, one
-    /// stream per IMU topic) are read sample by sample, each stream at the mean rate of its
-    /// stamps; the mimu binary log and OpenShoe packets through mimu-io. One channel per axis.
+    /// Logs with nanosecond stamps (ROS-style `t,gx,..` or EuRoC per-IMU CSV; ROS 2 MCAP, ROS 2
+    /// bag directory or .db3, ROS 1 bag: one stream per IMU topic) are read sample by sample,
+    /// each stream at the mean rate of its stamps; the mimu binary log and OpenShoe packets
+    /// through mimu-io. One channel per axis.
     pub input: PathBuf,
+    /// The IMU topics of a ROS log (MCAP, ROS 2 or ROS 1 bag) to analyse, in this order; repeat
+    /// it or give a comma list [default: every sensor_msgs/Imu topic].
+    #[arg(long = "topic", value_name = "TOPIC", value_delimiter = ',')]
+    pub topic: Vec<String>,
     /// What the samples are: `rate` (angular rate, fractional frequency; `freq` is the same)
     /// or `phase` (angle, time error).
     #[arg(long, default_value = "rate", value_parser = parse_kind)]
@@ -215,7 +220,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let columns = args.columns.as_deref();
     // the CSV reader applies --columns itself (and parses no other column); the log readers
     // read every channel, so the pick comes after them
-    let (tables, picked) = match stamped_streams(&args.input)? {
+    let (tables, picked) = match stamped_streams(&args.input, &args.topic)? {
         // single-IMU streams with ns stamps, each at its own rate
         Some(streams) => (
             streams
