@@ -138,13 +138,19 @@ fn sqlite_topics(path: &Path) -> Result<Vec<TopicInfo>> {
 }
 
 impl Ros2Bag {
-    /// Opens the bag at `path`: its directory, its `metadata.yaml`, or a single `.db3` file.
+    /// Opens the bag at `path`: its directory, its `metadata.yaml`, or a single storage file
+    /// (`.db3`, or `.mcap` by its extension).
     pub fn open(path: &Path) -> Result<Self> {
         let is_metadata = path.file_name().is_some_and(|n| n == METADATA);
         if !path.is_dir() && !is_metadata {
+            let storage = if path.extension().is_some_and(|x| x == "mcap") {
+                Storage::Mcap
+            } else {
+                Storage::Sqlite3
+            };
             return Ok(Ros2Bag {
                 path: path.to_path_buf(),
-                storage: Storage::Sqlite3,
+                storage,
                 files: vec![path.to_path_buf()],
             });
         }

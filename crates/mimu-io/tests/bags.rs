@@ -140,6 +140,15 @@ fn a_bag_is_also_its_metadata_yaml_or_its_storage_file() {
         let got = read_all(streams.into_iter().next().unwrap()).unwrap();
         assert_same("/imu1", &got, &want["/imu1"], &path.display().to_string());
     }
+    // the storage file of an mcap bag given to the bag reader itself
+    let mcap = d.join("ros2_mcap/ros2_mcap.mcap");
+    let streams = ros2_bag::open_topics(&mcap, &[]).unwrap();
+    assert_eq!(streams.len(), 2);
+    for s in streams {
+        let topic = s.name().to_string();
+        let got = read_all(s).unwrap();
+        assert_same(&topic, &got, &want[&topic], "ros2_mcap.mcap as a bag");
+    }
 }
 
 #[test]
