@@ -29,5 +29,9 @@ fn is_broken_pipe(err: &anyhow::Error) -> bool {
             || cause
                 .downcast_ref::<csv::Error>()
                 .is_some_and(|e| matches!(e.kind(), csv::ErrorKind::Io(io) if broken(io)))
+            || cause
+                .downcast_ref::<mimu_io::Error>()
+                .and_then(mimu_io::Error::os_error)
+                .is_some_and(broken)
     })
 }

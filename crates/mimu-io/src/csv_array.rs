@@ -37,6 +37,9 @@ pub struct ReadOptions {
     /// sharing stamps (taken as they are, no grid); default [`crate::merge::DEFAULT_SYNC_TOLERANCE`]
     /// of the median sample interval.
     pub sync_tolerance_s: Option<f64>,
+    /// The topics of a ROS log (MCAP, ROS 2 or ROS 1 bag) to read, one IMU each, in this order;
+    /// empty: every `sensor_msgs/Imu` / `sensor_msgs/msg/Imu` topic.
+    pub topics: Vec<String>,
 }
 
 #[derive(Debug, Clone, Copy)]
