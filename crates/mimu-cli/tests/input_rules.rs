@@ -193,7 +193,11 @@ fn an_mcap_with_shared_epoch_stamps_round_trips_through_convert_exactly() {
     ok(&info);
     let text = stdout(&info);
     assert!(text.contains("rate: nominal 200.000 Hz"), "{text}");
-    assert!(text.contains("input /imu_a: 4000 messages"), "{text}");
+    // from integer stamps: 3999 intervals of exactly 5 ms (epoch seconds as f64 said 199.9999975)
+    assert!(
+        text.contains("input /imu_a: 4000 messages over 19.995 s (200.000000 Hz mean)"),
+        "{text}"
+    );
     assert!(text.contains("share stamps"), "{text}");
     let out = dir.join("array.csv");
     let o = mimu(&[

@@ -1,8 +1,12 @@
 //! mimu-io: the log formats of the mimu pipeline, streamed with flat memory.
 //!
-//! - [`csv_array`]: the mimu array CSV (`t,imu0.gx,...`) and the imucal sample-index CSV;
-//! - [`per_imu`] + [`grid`]: one CSV per IMU (ROS style, EuRoC), put on a common time grid with a
-//!   gap bound (beyond it samples are invalid, never invented);
+//! - [`table`]: the one reader of tabular text (CSV from any tool): dialect, column names and
+//!   units people use, time read exactly as integer nanoseconds;
+//! - [`csv_array`]: IMU logs in CSV through [`table`] (the mimu array CSV, one IMU's CSV from
+//!   ROS tools or EuRoC, imucal's sample-index CSV);
+//! - [`per_imu`]: one IMU's CSV as a stream of samples; [`merge`]: streams that share stamps
+//!   joined as they are; [`grid`]: streams that do not, put on a common time grid with a gap
+//!   bound (beyond it samples are invalid, never invented); [`stream_stats`]: what each stream has;
 //! - [`mcap_imu`]: ROS 2 MCAP with `sensor_msgs/msg/Imu` (CDR), one topic per IMU;
 //! - [`ros2_bag`]: ROS 2 bag directories (`metadata.yaml` + `.db3` or `.mcap` files, split bags
 //!   too), SQLite storage through `rusqlite`, MCAP storage through [`mcap_imu`];
