@@ -173,11 +173,6 @@ pub fn report_stats(stats: &ReadStats) {
     }
 }
 
-/// Reads `[from_s, to_s)` relative to the first frame: true if `t_rel_s` is inside.
-pub fn in_window(t_rel_s: f64, from_s: Option<f64>, to_s: Option<f64>) -> bool {
-    from_s.is_none_or(|f| t_rel_s >= f) && to_s.is_none_or(|t| t_rel_s < t)
-}
-
 /// Loads imucal-style sections (`{"name": {"start": i, "end": j}, ...}`, sample indices) and
 /// returns the `[start, end)` ranges of `names` (all sections if `names` is empty).
 pub fn sections(

@@ -1,0 +1,379 @@
+//! Calibration of an array from a static log: per IMU and axis, the bias (the mean of the
+//! static samples, `mimu_core::calib`) and the noise terms through the Allan analysis
+//! (`mimu-allan`): ARW read at tau = 1 s of the overlapping Allan deviation (eq 25) and RRW from
+//! its +1/2 slope line read at tau = 3 s (eq 26). A static stretch too short for tau = 1 s gives
+//! the ARW from the sample std instead (ARW = sigma / sqrt(fs)), and the file says so. Rotations
+//! come from a Kalibr chain (`T_i_b`), matched to the log's IMUs by topic or file name.
+//!
+//! # Examples
+//! ```
+//! use mimu::calibrate::{CalibrateOptions, Selection, calibrate};
+//! use mimu_io::{ReadOptions, open_log};
+//! let dir = std::env::temp_dir().join(format!("mimu-calib-doc-{}", std::process::id()));
+//! std::fs::create_dir_all(&dir).unwrap();
+//! let log = dir.join("static.csv");
+//! let mut text = String::from("# gyro_unit=deg/s\nt,imu0.gx,imu0.gy,imu0.gz\n");
+//! let mut x = 1u64;
+//! for k in 0..4000 {
+//!     x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+//!     let e = ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.1;
+//!     text += &format!("{},{},{},{}\n", k as f64 / 200.0, 0.5 + e, -0.25 + e, e);
+//! }
+//! std::fs::write(&log, text).unwrap();
+//! let mut reader = open_log(&[log], &ReadOptions::default()).unwrap();
+//! let options = CalibrateOptions { selection: Selection::All, kalibr: None, source: "doc".into() };
+//! let out = calibrate(reader.as_mut(), &options, &mut |_| {}).unwrap();
+//! let imu = &out.calibration.imu[0];
+//! assert!((imu.bias[0] - 0.5).abs() < 0.01 && (imu.bias[1] + 0.25).abs() < 0.01);
+//! assert!(imu.arw[0] > 0.0);
+//! ```
+use mimu_allan::{Deviation, Options, Phase, analyze, deviation_at, fit};
+use mimu_core::calib::{SensorBiasEstimator, arw_from_sample_std};
+use mimu_io::kalibr::KalibrChain;
+use mimu_io::kalibr_match::Matching;
+use mimu_io::{Calibration, Frame, FrameReader, GyroUnit, ImuCalibration};
+
+use crate::error::{Error, Result, fail};
+
+/// Overlapping Allan terms (summed over segments) needed at tau = 1 s before its ARW is used:
+/// 10 averaging lengths, about 10 independent estimates.
+const MIN_ALLAN_TERMS_PER_M: u64 = 10;
+
+/// A named range of sample indices `[start, end)` (imucal's section lists).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Section {
+    /// Its name.
+    pub name: String,
+    /// First sample index.
+    pub start: u64,
+    /// One past the last sample index.
+    pub end: u64,
+}
+
+/// Which part of the log is static.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Selection {
+    /// The whole log.
+    All,
+    /// `[from_s, to_s)` after the first frame.
+    Window {
+        /// Start [s after the first frame].
+        from_s: Option<f64>,
+        /// End [s after the first frame].
+        to_s: Option<f64>,
+    },
+    /// These sections (each a segment of its own).
+    Sections(Vec<Section>),
+}
+
+/// Rotations (and optionally the noise) from a Kalibr chain.
+pub struct KalibrOptions<'a> {
+    /// The chain.
+    pub chain: &'a KalibrChain,
+    /// Its file, for messages.
+    pub chain_name: String,
+    /// How the log's IMUs are matched to the chain's.
+    pub matching: Matching<'a>,
+    /// Take ARW and RRW from the chain's noise densities instead of the log.
+    pub noise_from_chain: bool,
+}
+
+/// What to calibrate from.
+pub struct CalibrateOptions<'a> {
+    /// The static part of the log.
+    pub selection: Selection,
+    /// A Kalibr chain, if any.
+    pub kalibr: Option<KalibrOptions<'a>>,
+    /// The log's name, written into the calibration's `source`.
+    pub source: String,
+}
+
+/// A calibration and what it was made from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibrated {
+    /// The calibration.
+    pub calibration: Calibration,
+    /// Static samples per IMU.
+    pub samples: u64,
+    /// Static segments.
+    pub segments: usize,
+    /// Frames left out because an IMU had no sample there.
+    pub invalid: u64,
+}
+
+/// The static samples, per segment and IMU.
+struct Static {
+    bias: Vec<SensorBiasEstimator<f64>>,
+    segments: Vec<Vec<Vec<[f64; 3]>>>,
+    frames: u64,
+    last_rel_s: f64,
+    invalid: u64,
+}
+
+fn collect(
+    reader: &mut dyn FrameReader,
+    selection: &Selection,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Static> {
+    let n = reader.meta().imu_count;
+    let mut s = Static {
+        bias: (0..n).map(|_| SensorBiasEstimator::new()).collect(),
+        segments: Vec::new(),
+        frames: 0,
+        last_rel_s: 0.0,
+        invalid: 0,
+    };
+    let mut frame = Frame::for_meta(reader.meta());
+    let mut current: Option<usize> = None;
+    let mut t0_ns = None;
+    while reader.next_frame(&mut frame)? {
+        let t0 = *t0_ns.get_or_insert(frame.t_ns);
+        let rel = (frame.t_ns - t0) as f64 * 1e-9;
+        let index = s.frames;
+        s.frames += 1;
+        let (segment, past_end) = match selection {
+            Selection::All => (Some(0), false),
+            Selection::Window { from_s, to_s } => (
+                (from_s.is_none_or(|f| rel >= f) && to_s.is_none_or(|t| rel < t)).then_some(0),
+                to_s.is_some_and(|t| rel >= t),
+            ),
+            Selection::Sections(r) => (
+                r.iter().position(|x| index >= x.start && index < x.end),
+                r.iter().all(|x| s.frames > x.end),
+            ),
+        };
+        if past_end {
+            break;
+        }
+        if s.frames.is_multiple_of(65_536) {
+            progress(reader.bytes_read());
+        }
+        let Some(seg) = segment else {
+            current = None;
+            continue;
+        };
+        if frame.valid.iter().any(|v| !v) {
+            // a frame without every IMU breaks the Allan analysis' uniform sampling
+            s.invalid += 1;
+            current = None;
+            continue;
+        }
+        if current != Some(seg) || s.segments.is_empty() {
+            s.segments.push(vec![Vec::new(); n]);
+            current = Some(seg);
+        }
+        let last = s.segments.len() - 1;
+        for i in 0..n {
+            s.bias[i].push(frame.gyro[i]);
+            s.segments[last][i].push(frame.gyro[i]);
+        }
+        s.last_rel_s = rel;
+    }
+    Ok(s)
+}
+
+/// The overlapping Allan variance at `m` pooled over the segments of IMU `i`, axis `a`
+/// (weighted by their terms): (variance sum, terms).
+fn pooled_oadev(s: &Static, i: usize, a: usize, rate_hz: f64, m: u64) -> Result<(f64, u64)> {
+    let mut v = (0.0, 0u64);
+    for seg in &s.segments {
+        let y: Vec<f64> = seg[i].iter().map(|r| r[a]).collect();
+        if (y.len() as u64) <= 2 * m {
+            continue;
+        }
+        let phase = Phase::from_rate(y, rate_hz)?;
+        let (d, n) = deviation_at(phase.samples(), 1.0 / rate_hz, Deviation::Oadev, m);
+        if n > 0 {
+            v.0 += d * d * n as f64;
+            v.1 += n;
+        }
+    }
+    Ok(v)
+}
+
+/// The RRW of IMU `i`, axis `a` from the +1/2 slope line of the longest segment's OADEV curve,
+/// or why there is none.
+fn rrw_of(s: &Static, i: usize, a: usize, rate_hz: f64, unit: GyroUnit) -> Result<Option<f64>> {
+    let Some(seg) = s.segments.iter().max_by_key(|seg| seg[0].len()) else {
+        return Ok(None);
+    };
+    let y: Vec<f64> = seg[i].iter().map(|r| r[a]).collect();
+    let phase = Phase::from_rate(y, rate_hz)?;
+    let analysis = analyze(&phase, &Options::default())
+        .map_err(|e| Error::from(e).context(format!("imu{i} axis {a}: Allan analysis")))?;
+    let Some(curve) = analysis.curve(Deviation::Oadev) else {
+        return Ok(None);
+    };
+    let units = fit::TermUnits::for_rate_unit(&unit.to_string());
+    let term = fit::slope_lines(&curve.points, &units).rrw;
+    match term.value {
+        // the +1/2 line's value at tau = 3 s = K, in unit / sqrt(s)
+        Some(k) => Ok(Some(k)),
+        None => Err(Error::invalid(format!(
+            "imu{i} axis {a}: {}",
+            term.reason.unwrap_or_else(|| "no +1/2 slope".into())
+        ))),
+    }
+}
+
+/// Calibrates the array of `reader` from its static part (see the module documentation).
+/// `progress` gets the bytes read so far, now and then.
+pub fn calibrate(
+    reader: &mut dyn FrameReader,
+    options: &CalibrateOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Calibrated> {
+    let meta = reader.meta().clone();
+    let s = collect(reader, &options.selection, progress)?;
+    let samples = s
+        .bias
+        .first()
+        .and_then(|b| b.axis(0))
+        .map_or(0, |a| a.count);
+    if samples < 2 {
+        fail!(
+            "{}: fewer than 2 static samples selected (check --from-s/--to-s or --sections)",
+            options.source
+        );
+    }
+    let rate_hz = meta
+        .nominal_rate_hz
+        .unwrap_or_else(|| s.frames.saturating_sub(1) as f64 / s.last_rel_s.max(f64::MIN_POSITIVE));
+    let unit = meta.gyro_unit;
+    let (m1, m3) = ((rate_hz.round()) as u64, (3.0 * rate_hz).round() as u64);
+    let terms = |m: u64| -> u64 {
+        s.segments
+            .iter()
+            .map(|seg| (seg[0].len() as u64).saturating_sub(2 * m))
+            .sum()
+    };
+    let allan_ok = terms(m1) >= MIN_ALLAN_TERMS_PER_M * m1;
+    let rrw_ok = terms(m3) >= MIN_ALLAN_TERMS_PER_M * m3;
+    let mut rrw_missing = Vec::new();
+    let mut imus = Vec::with_capacity(meta.imu_count);
+    for i in 0..meta.imu_count {
+        let (mut b, mut std, mut arw, mut rrw) = ([0.0; 3], [0.0; 3], [0.0; 3], [f64::NAN; 3]);
+        for a in 0..3 {
+            let axis = s.bias[i]
+                .axis(a)
+                .ok_or_else(|| Error::invalid(format!("imu{i} axis {a}: no samples")))?;
+            (b[a], std[a]) = (axis.bias_dps, axis.std_dps);
+            let var1 = pooled_oadev(&s, i, a, rate_hz, m1)?;
+            arw[a] = if allan_ok && var1.1 > 0 {
+                // sigma(tau = 1 s) = N (eq 25), in unit * sqrt(s)
+                (var1.0 / var1.1 as f64).sqrt()
+            } else {
+                arw_from_sample_std(axis.std_dps, rate_hz)
+            };
+            if rrw_ok && pooled_oadev(&s, i, a, rate_hz, m3)?.1 > 0 {
+                match rrw_of(&s, i, a, rate_hz, unit) {
+                    Ok(Some(k)) => rrw[a] = k,
+                    Ok(None) => {}
+                    Err(Error::Invalid(why)) => rrw_missing.push(why),
+                    Err(e) => return Err(e),
+                }
+            }
+            if arw[a].is_nan() || arw[a] <= 0.0 {
+                fail!(
+                    "imu{i} axis {a}: the static data are constant, so their noise (ARW) is 0 and \
+                     cannot weight the fusion; use a longer or noisier static log"
+                );
+            }
+        }
+        imus.push(ImuCalibration {
+            index: i,
+            bias: b,
+            arw,
+            rotation: None,
+            rrw: rrw_ok
+                .then_some(rrw)
+                .filter(|r| r.iter().all(|v| v.is_finite())),
+            std: Some(std),
+            samples: Some(samples),
+            name: meta.imu_names.get(i).cloned(),
+        });
+    }
+    if let Some(k) = &options.kalibr {
+        apply_kalibr(&mut imus, &meta.imu_names, unit, k)?;
+    }
+    let noise_from_chain = options.kalibr.as_ref().is_some_and(|k| k.noise_from_chain);
+    let segments = s.segments.len();
+    let calibration = Calibration {
+        rate_hz,
+        gyro_unit: unit,
+        arw_method: Some(arw_method(noise_from_chain, allan_ok, rrw_ok, &rrw_missing)),
+        source: Some(format!(
+            "{} ({samples} static samples in {segments} segment(s){})",
+            options.source,
+            if s.invalid > 0 {
+                format!(", {} frames without every IMU left out", s.invalid)
+            } else {
+                String::new()
+            }
+        )),
+        imu: imus,
+    };
+    Ok(Calibrated {
+        calibration,
+        samples,
+        segments,
+        invalid: s.invalid,
+    })
+}
+
+/// Rotations (and, if asked, the noise) of the chain IMU matched to each log IMU.
+fn apply_kalibr(
+    imus: &mut [ImuCalibration],
+    names: &[String],
+    unit: GyroUnit,
+    k: &KalibrOptions,
+) -> Result<()> {
+    let matched = k
+        .chain
+        .match_imus(names, k.matching)
+        .map_err(|e| Error::invalid(format!("{}: {e}", k.chain_name)))?;
+    let to_unit = GyroUnit::RadPerS.factor_to(unit);
+    for (c, m) in imus.iter_mut().zip(matched) {
+        c.rotation = Some(m.rotation_sensor_to_body());
+        if k.noise_from_chain {
+            let arw = m.gyroscope_noise_density.ok_or_else(|| {
+                Error::invalid(format!(
+                    "{}: {} has no gyroscope_noise_density",
+                    k.chain_name, m.name
+                ))
+            })?;
+            // rad/s/sqrt(Hz) = rad/sqrt(s): the same number as an ARW in rad/s*sqrt(s)
+            c.arw = [arw * to_unit; 3];
+            c.rrw = m.gyroscope_random_walk.map(|r| [r * to_unit; 3]);
+        }
+        c.name = Some(format!(
+            "{} (Kalibr {})",
+            c.name.clone().unwrap_or_default(),
+            m.name
+        ));
+    }
+    Ok(())
+}
+
+/// The sentence that says where the noise terms come from.
+fn arw_method(from_chain: bool, allan_ok: bool, rrw_ok: bool, rrw_missing: &[String]) -> String {
+    if from_chain {
+        return "Kalibr gyroscope_noise_density (rad/s/sqrt(Hz)) as the ARW, gyroscope_random_walk as the RRW".to_string();
+    }
+    if !allan_ok {
+        return "sample std / sqrt(rate_hz) (white noise assumed): the static data (about 12 s needed) are too short for the Allan deviation at tau = 1 s".to_string();
+    }
+    format!(
+        "overlapping Allan deviation (mimu-allan) at tau = 1 s (eq 25); rrw at tau = 3 s (eq 26){}",
+        if !rrw_ok {
+            " not available: static data shorter than about 36 s".to_string()
+        } else if !rrw_missing.is_empty() {
+            format!(
+                " (the +1/2 slope line of the OADEV curve); left out, the data cannot support it: {}",
+                rrw_missing.join("; ")
+            )
+        } else {
+            " (the +1/2 slope line of the OADEV curve of the longest static segment)".to_string()
+        }
+    )
+}

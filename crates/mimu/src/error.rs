@@ -1,0 +1,39 @@
+//! The library's typed error: the sub-crates' errors as they are, and the pipeline's own
+//! reasons as sentences that name what is wrong and what to do.
+
+/// What went wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    /// Reading or writing a file (mimu-io: names the file, line or offset, reason).
+    #[error(transparent)]
+    Io(#[from] mimu_io::Error),
+    /// The Allan analysis refused its input.
+    #[error(transparent)]
+    Allan(#[from] mimu_allan::AllanError),
+    /// The input or the options do not allow the procedure; the message says why.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl Error {
+    /// An [`Error::Invalid`] with `message`.
+    pub fn invalid(message: impl Into<String>) -> Self {
+        Error::Invalid(message.into())
+    }
+
+    /// The error with `context` in front of its message (an I/O error keeps its own file).
+    pub fn context(self, context: impl std::fmt::Display) -> Self {
+        Error::Invalid(format!("{context}: {self}"))
+    }
+}
+
+/// Result with [`Error`].
+pub type Result<T> = std::result::Result<T, Error>;
+
+/// Returns early with an [`Error::Invalid`] built like `format!`.
+macro_rules! fail {
+    ($($arg:tt)*) => {
+        return Err($crate::Error::Invalid(format!($($arg)*)))
+    };
+}
+pub(crate) use fail;

@@ -1,0 +1,16 @@
+//! mimu as a library: the procedures the `mimu` command runs, for programs and bindings.
+//!
+//! - [`calibrate`]: bias and noise terms per IMU and axis from a static log, rotations from a
+//!   Kalibr chain.
+//!
+//! The numerics live in the sub-crates it re-exports: [`core`] (`no_std` estimation: MMSE
+//! fuser eqs 8-10, iterative UFIR eqs 18-21, Kalman, fault detection), [`allan`] (Allan-family
+//! deviations, eqs 23-26), [`io`] (every log format) and [`sim`] (the array simulator).
+pub mod calibrate;
+mod error;
+
+pub use error::{Error, Result};
+pub use mimu_allan as allan;
+pub use mimu_core as core;
+pub use mimu_io as io;
+pub use mimu_sim as sim;
