@@ -27,7 +27,7 @@ use serde::Serialize;
 
 use super::calib_check::{self, LogRate};
 use super::log_input::LogArgs;
-use super::methods::{self, KalmanArgs, Loaded, Spec};
+use super::methods::{self, KalmanArgs, KalmanTuning, Loaded, Spec};
 use super::paths::{Named, check_outputs, some};
 
 /// Arguments of `mimu compare`.
@@ -255,15 +255,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         log.unit,
     )?;
     let sensors = methods::sensors(&calib, &args.calib, log.unit)?;
-    let kalman = methods::kalman(&calib, log.unit, rate_hz, args.horizon, &args.kalman)?;
+    let tuning = args.kalman.tuning();
+    let kalman = methods::kalman(&calib, log.unit, rate_hz, args.horizon, &tuning)?;
     let kalman_zero_mean = methods::kalman(
         &calib,
         log.unit,
         rate_hz,
         args.horizon,
-        &KalmanArgs {
+        &KalmanTuning {
             kalman_zero_mean_bias: true,
-            ..args.kalman.clone()
+            ..tuning.clone()
         },
     )?;
     let truth = match &args.truth {

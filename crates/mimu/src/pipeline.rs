@@ -1,0 +1,247 @@
+//! The fusion pipeline, built once from a calibration and run frame by frame: bias removal and
+//! rotation into the body frame, layer 1 (the MMSE fuser, eqs 8-10, or its fault-tolerant form),
+//! layer 2 (the iterative UFIR filter, eqs 18-21, through `mimu_core::chain::FusionChain`, the
+//! code the MCU runs), or the gyro-array Kalman filter, or one IMU.
+//!
+//! # Examples
+//! ```
+//! use mimu::pipeline::{Method, Pipeline, PipelineConfig};
+//! use mimu_core::ufir::PolyConfig;
+//! use mimu_io::{Calibration, Frame, GyroUnit, ImuCalibration};
+//! let imu = |index| ImuCalibration {
+//!     index, bias: [0.5, 0.0, 0.0], arw: [0.01; 3], rotation: None,
+//!     rrw: None, std: None, samples: None, name: None,
+//! };
+//! let calib = Calibration { rate_hz: 200.0, gyro_unit: GyroUnit::DegPerS,
+//!     arw_method: None, source: None, imu: vec![imu(0), imu(1)] };
+//! let config = PipelineConfig {
+//!     method: Method::MmseUfir,
+//!     filter: PolyConfig { order: 1, horizon: 4, shift: 0 },
+//!     kalman: Default::default(),
+//!     fault_tolerant: false,
+//! };
+//! let mut p = Pipeline::new(&calib, 2, GyroUnit::DegPerS, &config).unwrap();
+//! let mut frame = Frame { t_ns: 0, gyro: vec![[10.5, 1.0, 2.0]; 2], accel: vec![], valid: vec![true; 2] };
+//! let mut last = None;
+//! for k in 0..10 {
+//!     frame.t_ns = k * 5_000_000;
+//!     last = p.step(&frame).unwrap().or(last);
+//! }
+//! let (t_ns, rate) = last.unwrap();
+//! assert_eq!(t_ns, 45_000_000);
+//! assert!((rate[0] - 10.0).abs() < 1e-12 && (rate[2] - 2.0).abs() < 1e-12);
+//! ```
+use mimu_core::calib::SensorCalib;
+use mimu_core::chain::FusionChain;
+use mimu_core::fault::FaultEvent;
+use mimu_core::fuse::DiagonalFuser;
+use mimu_core::ufir::PolyConfig;
+use mimu_io::{Calibration, Frame, GyroUnit};
+
+use crate::error::{Error, Result, fail};
+use crate::fault_stage::{FaultStage, FaultSummary};
+use crate::methods::{self, Kalman, KalmanTuning, MAX_HORIZON, MAX_IMUS};
+
+/// How the IMUs are combined.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// Layer 1 (MMSE, eqs 8-10) then layer 2 (iterative UFIR, K states, horizon N): the paper.
+    MmseUfir,
+    /// Layer 1 only.
+    Mmse,
+    /// The plain mean of the bias-corrected, rotated IMUs.
+    Mean,
+    /// One IMU, bias-corrected and rotated.
+    Imu(usize),
+    /// The gyro-array Kalman filter (state [omega, b_1..b_n], `mimu_core::kalman`).
+    Kalman,
+}
+
+impl std::str::FromStr for Method {
+    type Err = String;
+    fn from_str(s: &str) -> std::result::Result<Self, String> {
+        match s {
+            "mmse-ufir" => Ok(Method::MmseUfir),
+            "mmse" => Ok(Method::Mmse),
+            "mean" => Ok(Method::Mean),
+            "kalman" => Ok(Method::Kalman),
+            other => match other.strip_prefix("imu:").map(str::parse::<usize>) {
+                Some(Ok(i)) => Ok(Method::Imu(i)),
+                _ => Err(format!(
+                    "unknown method `{other}` (mmse-ufir, mmse, mean, kalman or imu:I)"
+                )),
+            },
+        }
+    }
+}
+
+/// What the pipeline does (kept apart from its state).
+#[derive(Debug, Clone, PartialEq)]
+pub struct PipelineConfig {
+    /// The method.
+    pub method: Method,
+    /// The UFIR filter of layer 2 (order K, horizon N, shift p).
+    pub filter: PolyConfig,
+    /// The Kalman baseline's tuning beyond the calibration.
+    pub kalman: KalmanTuning,
+    /// Detect faulty IMUs online and leave them out (`mimu_core::fault`).
+    pub fault_tolerant: bool,
+}
+
+/// The pipeline's state.
+pub struct Pipeline {
+    config: PipelineConfig,
+    sensors: Vec<SensorCalib<f64>>,
+    chain: Option<Box<FusionChain<f64, MAX_IMUS, MAX_HORIZON>>>,
+    fuser: DiagonalFuser<f64, MAX_IMUS>,
+    kalman: Option<Kalman>,
+    fault: Option<FaultStage>,
+    t_shift_ns: i64,
+    valid: Vec<[bool; 3]>,
+    body: Vec<[f64; 3]>,
+}
+
+impl Pipeline {
+    /// Builds the pipeline for a log of `imu_count` IMUs in `unit` from `calib` (converted to
+    /// `unit`); the calibration's rate sets the filters' time constants.
+    pub fn new(
+        calib: &Calibration,
+        imu_count: usize,
+        unit: GyroUnit,
+        config: &PipelineConfig,
+    ) -> Result<Self> {
+        methods::check_imu_count(calib, std::path::Path::new("calibration"), imu_count)?;
+        let sensors = methods::sensors(calib, std::path::Path::new("calibration"), unit)?;
+        let (f, n) = (config.filter, imu_count);
+        if let Method::Imu(i) = config.method
+            && i >= n
+        {
+            fail!("method imu:{i}: the log has IMUs 0..{}", n - 1);
+        }
+        let kalman = match config.method {
+            Method::Kalman => Some(methods::kalman(
+                calib,
+                unit,
+                calib.rate_hz,
+                f.horizon,
+                &config.kalman,
+            )?),
+            _ => None,
+        };
+        let chain = match config.method {
+            Method::MmseUfir => Some(Box::new(FusionChain::new(&sensors, f).map_err(|e| {
+                Error::invalid(format!("--order {} --horizon {}: {e}", f.order, f.horizon))
+            })?)),
+            _ => None,
+        };
+        let variances: Vec<[f64; 3]> = match config.method {
+            Method::Mean => vec![[1.0; 3]; n],
+            _ => sensors.iter().map(|s| s.variance_dps2).collect(),
+        };
+        let fuser = DiagonalFuser::new(&variances).map_err(|e| Error::invalid(e.to_string()))?;
+        let fault = match config.fault_tolerant {
+            true => Some(FaultStage::new(
+                config.method,
+                f,
+                &sensors,
+                calib.rate_hz,
+                unit,
+            )?),
+            false => None,
+        };
+        let t_shift_ns = match config.method {
+            Method::MmseUfir => (f64::from(f.shift) * 1e9 / calib.rate_hz).round() as i64,
+            _ => 0,
+        };
+        Ok(Pipeline {
+            config: config.clone(),
+            sensors,
+            chain,
+            fuser,
+            kalman,
+            fault,
+            t_shift_ns,
+            valid: vec![[true; 3]; n],
+            body: vec![[0.0; 3]; n],
+        })
+    }
+
+    /// One frame in, the fused body rate (log unit) and the time it estimates out; `None` while
+    /// the filter fills or when the frame has no usable IMU.
+    pub fn step(&mut self, frame: &Frame) -> Result<Option<(i64, [f64; 3])>> {
+        let n = self.sensors.len();
+        for i in 0..n {
+            self.valid[i] = [frame.valid[i]; 3];
+        }
+        if let Some(ft) = self.fault.as_mut() {
+            return Ok(ft
+                .process(&frame.gyro, &self.valid, &self.sensors)?
+                .map(|r| (frame.t_ns, r)));
+        }
+        let rate = match self.config.method {
+            Method::MmseUfir => {
+                let chain = self.chain.as_mut().ok_or_else(|| Error::invalid("chain"))?;
+                let o = chain
+                    .process_frame(&frame.gyro, &self.valid)
+                    .map_err(|e| Error::invalid(e.to_string()))?;
+                o.filtered.iter().all(|&f| f).then_some(o.rate_dps)
+            }
+            Method::Mmse | Method::Mean => {
+                self.correct(&frame.gyro);
+                let f = self
+                    .fuser
+                    .fuse(&self.body, &self.valid)
+                    .map_err(|e| Error::invalid(e.to_string()))?;
+                f.all_valid().then_some(f.rate)
+            }
+            Method::Imu(i) => frame.valid[i].then(|| self.sensors[i].correct(frame.gyro[i])),
+            Method::Kalman => {
+                self.correct(&frame.gyro);
+                let k = self
+                    .kalman
+                    .as_mut()
+                    .ok_or_else(|| Error::invalid("kalman"))?;
+                let r = k.update(&self.body, &self.valid)?;
+                frame.valid.iter().any(|&v| v).then_some(r)
+            }
+        };
+        Ok(rate.map(|r| (frame.t_ns + self.t_shift_ns, r)))
+    }
+
+    fn correct(&mut self, raw: &[[f64; 3]]) {
+        for (b, (s, y)) in self.body.iter_mut().zip(self.sensors.iter().zip(raw)) {
+            *b = s.correct(*y);
+        }
+    }
+
+    /// Fault events since the last call (fault-tolerant pipelines).
+    pub fn take_events(&mut self) -> Vec<FaultEvent> {
+        self.fault
+            .as_mut()
+            .map(FaultStage::take_events)
+            .unwrap_or_default()
+    }
+
+    /// The fault stage's summary (fault-tolerant pipelines).
+    pub fn fault_summary(&self) -> Option<FaultSummary> {
+        self.fault.as_ref().map(FaultStage::summary)
+    }
+
+    /// What the pipeline does, for messages.
+    pub fn describe(&self) -> String {
+        let f = self.config.filter;
+        match self.config.method {
+            Method::MmseUfir => format!(
+                "mmse-ufir (K = {}, N = {} samples, p = {})",
+                f.order, f.horizon, f.shift
+            ),
+            Method::Kalman => format!(
+                "kalman (random-walk rate matched to N = {} unless set)",
+                f.horizon
+            ),
+            Method::Mmse => "mmse".into(),
+            Method::Mean => "mean".into(),
+            Method::Imu(i) => format!("imu:{i}"),
+        }
+    }
+}
