@@ -6,15 +6,19 @@
 //!   every fusion method over a log in memory.
 //! - [`pipeline`]: bias, rotation, layer 1 (MMSE or fault-tolerant), layer 2 (UFIR), Kalman,
 //!   built once from a calibration and run frame by frame ([`fault_stage`]: the fault layer).
+//! - [`compare`]: every method scored on the same log (ARW, bias instability, std, RMS error,
+//!   lag, CPU), against a [`truth`] read by column names with its time base aligned.
 //!
 //! The numerics live in the sub-crates it re-exports: [`core`] (`no_std` estimation: MMSE
 //! fuser eqs 8-10, iterative UFIR eqs 18-21, Kalman, fault detection), [`allan`] (Allan-family
 //! deviations, eqs 23-26), [`io`] (every log format) and [`sim`] (the array simulator).
 pub mod calibrate;
+pub mod compare;
 mod error;
 pub mod fault_stage;
 pub mod methods;
 pub mod pipeline;
+pub mod truth;
 
 pub use error::{Error, Result};
 pub use mimu_allan as allan;

@@ -20,7 +20,6 @@ pub mod plot;
 pub mod reproduce;
 pub mod saturation;
 pub mod simulate;
-pub mod truth;
 
 /// Dispatches a parsed command line to its command.
 pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {

@@ -1,15 +1,24 @@
-//! The true body rate of `mimu compare --truth`, read through mimu-io's one table reader: the
+//! The true body rate of a log (`mimu compare --truth`), read through mimu-io's one table reader: the
 //! gyro columns found by name (`gx`, `wx`, `angular_velocity_x`, ...; never accelerometer
 //! columns), their units converted to deg/s, and the truth's time base aligned with the log's.
 use std::path::Path;
 
-use anyhow::bail;
 use mimu_io::GyroUnit;
 use mimu_io::table::names::{Quantity, Role};
 use mimu_io::table::units::Unit;
 use mimu_io::table::{TableOptions, TableReader, TimeSource};
 
-use super::methods::Loaded;
+use crate::error::{Result, fail};
+use crate::methods::Loaded;
+
+/// The truth at the log's frames.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Truth {
+    /// The true body rate at each frame [deg/s].
+    pub rate_dps: Vec<[f64; 3]>,
+    /// What was assumed or decided (time base, columns, units, frames outside its span).
+    pub notes: Vec<String>,
+}
 
 /// The truth at each frame of `log`, deg/s, linearly interpolated between truth rows.
 ///
@@ -18,11 +27,12 @@ use super::methods::Loaded;
 /// seconds from the start, and its `t = 0` is the first stamp of the log's first input (for
 /// per-IMU files, the first file; the authors' `*_imuv.csv` is stamped that way). No overlap
 /// either way is an error; frames outside the truth's span are held at its ends, with a note.
-pub fn read_truth(path: &Path, log: &Loaded) -> anyhow::Result<Vec<[f64; 3]>> {
+pub fn read_truth(path: &Path, log: &Loaded) -> Result<Truth> {
+    let mut notes = Vec::new();
     let mut table = TableReader::open(path, &TableOptions::default())?;
     let columns = table.columns().to_vec();
     if matches!(table.time_source(), TimeSource::None) {
-        bail!(
+        fail!(
             "{}: the truth needs a time column (t, time, timestamp, ...)",
             path.display()
         );
@@ -40,7 +50,7 @@ pub fn read_truth(path: &Path, log: &Loaded) -> anyhow::Result<Vec<[f64; 3]>> {
         }
     }
     let [Some(gx), Some(gy), Some(gz)] = gyro else {
-        bail!(
+        fail!(
             "{}: the truth has no gyro columns for all of x, y, z among `{}` (names like gx, wx, gyro_x, angular_velocity_x)",
             path.display(),
             columns
@@ -58,7 +68,7 @@ pub fn read_truth(path: &Path, log: &Loaded) -> anyhow::Result<Vec<[f64; 3]>> {
         let unit = match (c.unit, &c.unit_text) {
             (Some(Unit::Gyro(u)), _) => u,
             (None, None) => assumed,
-            _ => bail!(
+            _ => fail!(
                 "{}: truth column `{}` has the unit `{}`, not an angular rate",
                 path.display(),
                 c.name,
@@ -83,7 +93,7 @@ pub fn read_truth(path: &Path, log: &Loaded) -> anyhow::Result<Vec<[f64; 3]>> {
         ));
     }
     if rows.len() < 2 {
-        bail!("{}: fewer than 2 truth rows", path.display());
+        fail!("{}: fewer than 2 truth rows", path.display());
     }
     let log_first = log.t0_ns;
     let log_last = log.t0_ns + ((log.t_s.last().copied().unwrap_or(0.0)) * 1e9).round() as i64;
@@ -92,13 +102,13 @@ pub fn read_truth(path: &Path, log: &Loaded) -> anyhow::Result<Vec<[f64; 3]>> {
     let offset = if overlaps(0) {
         0
     } else if overlaps(log.input_start_ns) {
-        eprintln!(
-            "note: {}: the truth's times are seconds from the start: t = 0 taken as the log's first input stamp",
-            path.display()
+        notes.push(
+            "the truth's times are seconds from the start: t = 0 taken as the log's first input stamp"
+                .to_string(),
         );
         log.input_start_ns
     } else {
-        bail!(
+        fail!(
             "{}: the truth ({} .. {} s) does not overlap the log ({} .. {} s), as absolute times or as seconds from the log's start",
             path.display(),
             t_first as f64 * 1e-9,
@@ -107,9 +117,8 @@ pub fn read_truth(path: &Path, log: &Loaded) -> anyhow::Result<Vec<[f64; 3]>> {
             log_last as f64 * 1e-9
         );
     };
-    eprintln!(
-        "note: {}: truth columns `{}`, `{}`, `{}` in {}{}",
-        path.display(),
+    notes.push(format!(
+        "truth columns `{}`, `{}`, `{}` in {}{}",
         columns[gx].name,
         columns[gy].name,
         columns[gz].name,
@@ -119,7 +128,7 @@ pub fn read_truth(path: &Path, log: &Loaded) -> anyhow::Result<Vec<[f64; 3]>> {
         } else {
             " (not stated: assumed for this layout)"
         }
-    );
+    ));
     let mut outside = 0usize;
     let mut j = 0;
     let out = log
@@ -139,11 +148,13 @@ pub fn read_truth(path: &Path, log: &Loaded) -> anyhow::Result<Vec<[f64; 3]>> {
         })
         .collect();
     if outside > 0 {
-        eprintln!(
-            "note: {}: {outside} of {} frames lie outside the truth's span; the truth is held at its ends there",
-            path.display(),
+        notes.push(format!(
+            "{outside} of {} frames lie outside the truth's span; the truth is held at its ends there",
             log.t_s.len()
-        );
+        ));
     }
-    Ok(out)
+    Ok(Truth {
+        rate_dps: out,
+        notes,
+    })
 }
