@@ -3,7 +3,6 @@ use std::process::ExitCode;
 
 mod cli;
 mod commands;
-mod plot;
 
 fn main() -> ExitCode {
     let args = <cli::Cli as clap::Parser>::parse();

@@ -10,6 +10,9 @@ pub enum Error {
     /// The Allan analysis refused its input.
     #[error(transparent)]
     Allan(#[from] mimu_allan::AllanError),
+    /// The simulator refused its configuration.
+    #[error(transparent)]
+    Sim(#[from] mimu_sim::SimError),
     /// The input or the options do not allow the procedure; the message says why.
     #[error("{0}")]
     Invalid(String),

@@ -8,6 +8,8 @@
 //!   built once from a calibration and run frame by frame ([`fault_stage`]: the fault layer).
 //! - [`compare`]: every method scored on the same log (ARW, bias instability, std, RMS error,
 //!   lag, CPU), against a [`truth`] read by column names with its time base aligned.
+//! - [`reproduce`]: the paper's experiments, report and figures; [`plot`]: the figures (SVG or
+//!   PNG with an embedded font: Allan deviations, time series, horizon curves).
 //!
 //! The numerics live in the sub-crates it re-exports: [`core`] (`no_std` estimation: MMSE
 //! fuser eqs 8-10, iterative UFIR eqs 18-21, Kalman, fault detection), [`allan`] (Allan-family
@@ -18,6 +20,8 @@ mod error;
 pub mod fault_stage;
 pub mod methods;
 pub mod pipeline;
+pub mod plot;
+pub mod reproduce;
 pub mod truth;
 
 pub use error::{Error, Result};

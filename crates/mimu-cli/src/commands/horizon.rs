@@ -439,9 +439,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     });
 
     if let Some(p) = &args.plot {
-        crate::plot::horizon::write(
+        mimu::plot::horizon::write(
             p,
-            &crate::plot::horizon::HorizonFigure {
+            &mimu::plot::horizon::HorizonFigure {
                 rate_hz: args.rate,
                 order: args.order,
                 freq_hz: args.freq,

@@ -13,7 +13,7 @@ use mimu_io::{Calibration, Frame, Location, Reason};
 use super::calib_check;
 use super::log_input::LogArgs;
 use super::paths::{Named, check_outputs, some};
-use crate::plot::timeseries::TimeSeries;
+use mimu::plot::timeseries::TimeSeries;
 
 /// Arguments of `mimu plot`.
 #[derive(Debug, clap::Args)]
@@ -50,7 +50,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "z" => 2,
         other => bail!("--axis {other}: use x, y or z"),
     };
-    crate::plot::Format::of(&args.output)?;
+    mimu::plot::Format::of(&args.output)?;
     // Pass 1: the span.
     let mut reader = args.log.open()?;
     let meta = reader.meta().clone();

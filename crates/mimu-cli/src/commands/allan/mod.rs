@@ -13,7 +13,7 @@ use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze
 use serde_json::{Value, json};
 
 use super::paths::{Named, check_outputs, some};
-use crate::plot::allan::{AllanSeries, plot_allan};
+use mimu::plot::allan::{AllanSeries, plot_allan};
 
 mod logs;
 pub use logs::OnGap;

@@ -6,6 +6,8 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::error::Result;
+
 use super::{Axes, Figure, color, err, legend, lin_range, linear_chart, render, swatch};
 
 /// Buckets across the full-duration panel.
@@ -119,7 +121,7 @@ impl TimeSeries {
     }
 
     /// Draws the figure to `path` (`.svg` or `.png`).
-    pub fn render(&self, path: &Path, title: &str, y_desc: &str) -> anyhow::Result<()> {
+    pub fn render(&self, path: &Path, title: &str, y_desc: &str) -> Result<()> {
         render(
             path,
             (1400, 1000),
@@ -139,7 +141,7 @@ struct TimeSeriesFigure<'a> {
 }
 
 impl Figure for TimeSeriesFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let ts = self.ts;
         let (top, bottom) = area.split_vertically(560);
         let all = ts.sensors.iter().chain(ts.fused.iter());

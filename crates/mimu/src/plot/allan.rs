@@ -6,6 +6,8 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::error::Result;
+
 use super::{Axes, Figure, color, err, legend, log_range, log_range_padded, loglog_chart, render};
 
 /// One channel's curve.
@@ -35,7 +37,7 @@ fn short(v: f64) -> String {
 }
 
 impl Figure for AllanFigure<'_> {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let x = log_range(
             self.series
                 .iter()
@@ -151,12 +153,7 @@ impl Figure for AllanFigure<'_> {
 
 /// Writes the root Allan variance plot of `series` to `path` (.svg or .png).
 /// `confidence` is the level of the bands, for the legend.
-pub fn plot_allan(
-    path: &Path,
-    title: &str,
-    confidence: f64,
-    series: &[AllanSeries],
-) -> anyhow::Result<()> {
+pub fn plot_allan(path: &Path, title: &str, confidence: f64, series: &[AllanSeries]) -> Result<()> {
     let height = 700 + 22 * series.len() as u32;
     render(
         path,

@@ -8,6 +8,8 @@ use mimu_core::ufir::polynomial_taps;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::error::{Error, Result};
+
 use super::{
     Axes, Figure, color, err, legend, lin_range, linear_chart, log_range, loglog_chart, render,
     swatch,
@@ -30,16 +32,12 @@ pub struct HorizonFigure {
 }
 
 /// Writes the figure (SVG or PNG by extension).
-pub fn write(path: &Path, fig: &HorizonFigure) -> anyhow::Result<()> {
+pub fn write(path: &Path, fig: &HorizonFigure) -> Result<()> {
     render(path, (1400, 560), fig)
 }
 
 impl HorizonFigure {
-    fn sine_panel<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-        f: f64,
-    ) -> anyhow::Result<()> {
+    fn sine_panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, f: f64) -> Result<()> {
         let fs = self.rate_hz;
         let t_end = 2.0 / f;
         let k_end = (t_end * fs).ceil() as usize;
@@ -62,7 +60,7 @@ impl HorizonFigure {
         let mut outputs = Vec::new();
         for (name, n) in &horizons {
             let mut h = vec![0.0f64; *n];
-            polynomial_taps(self.order, 0, &mut h).map_err(|e| anyhow::anyhow!("{e}"))?;
+            polynomial_taps(self.order, 0, &mut h).map_err(|e| Error::invalid(format!("{e}")))?;
             let pts: Vec<(f64, f64)> = (0..=k_end)
                 .map(|k| {
                     let t = k as f64 / fs;
@@ -112,10 +110,7 @@ impl HorizonFigure {
         legend(&mut chart, SeriesLabelPosition::LowerLeft)
     }
 
-    fn budget_panel<DB: DrawingBackend>(
-        &self,
-        area: &DrawingArea<DB, Shift>,
-    ) -> anyhow::Result<()> {
+    fn budget_panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let n0 = self.candidates.first().map_or(1, |c| c.horizon) as f64;
         let n1 = self.candidates.last().map_or(2, |c| c.horizon) as f64;
         let series: [(&str, Vec<(f64, f64)>); 3] = [
@@ -183,7 +178,7 @@ impl HorizonFigure {
 }
 
 impl Figure for HorizonFigure {
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         match self.freq_hz {
             Some(f) => {
                 let (l, r) = area.split_horizontally(area.dim_in_pixel().0 / 2);

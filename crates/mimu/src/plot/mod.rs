@@ -5,7 +5,7 @@
 //! A figure implements [`Figure`] once, generic over the backend; [`render`] picks the backend.
 use std::path::Path;
 
-use anyhow::{anyhow, bail};
+use crate::error::{Error, Result, fail};
 use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::ValueFormatter;
@@ -27,7 +27,7 @@ pub enum Format {
 
 impl Format {
     /// `.svg` or `.png` (case-insensitive); anything else is an error naming the path.
-    pub fn of(path: &Path) -> anyhow::Result<Format> {
+    pub fn of(path: &Path) -> Result<Format> {
         match path
             .extension()
             .and_then(|e| e.to_str())
@@ -36,7 +36,7 @@ impl Format {
         {
             Some("svg") => Ok(Format::Svg),
             Some("png") => Ok(Format::Png),
-            _ => bail!("{}: plot files must end in .svg or .png", path.display()),
+            _ => fail!("{}: plot files must end in .svg or .png", path.display()),
         }
     }
 }
@@ -44,7 +44,7 @@ impl Format {
 /// A figure that can draw itself on any plotters backend.
 pub trait Figure {
     /// Draws on the whole `area` (already filled white).
-    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> anyhow::Result<()>;
+    fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()>;
 }
 
 /// Registers DejaVu Sans (regular and bold) as plotters' "sans-serif", once.
@@ -60,13 +60,13 @@ pub fn register_fonts() {
     });
 }
 
-/// Maps any plotters error into anyhow.
-pub fn err<E: std::fmt::Debug>(e: E) -> anyhow::Error {
-    anyhow!("plotting: {e:?}")
+/// Maps any plotters error into the library's error.
+pub fn err<E: std::fmt::Debug>(e: E) -> Error {
+    Error::invalid(format!("plotting: {e:?}"))
 }
 
 /// Renders `fig` to `path` at `size` pixels, SVG or PNG by extension.
-pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> anyhow::Result<()> {
+pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<()> {
     register_fonts();
     match Format::of(path)? {
         Format::Svg => {
@@ -80,7 +80,7 @@ pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> anyhow::Resul
             root.fill(&WHITE).map_err(err)?;
             fig.draw(&root)?;
             root.present()
-                .map_err(|e| anyhow!("{}: {e:?}", path.display()))
+                .map_err(|e| Error::invalid(format!("{}: {e:?}", path.display())))
         }
     }
 }
@@ -193,7 +193,7 @@ fn chart_builder<'a, 'b, DB: DrawingBackend>(
 fn draw_mesh<DB: DrawingBackend, X, Y>(
     mesh: &mut MeshStyle<'_, '_, X, Y, DB>,
     axes: &Axes<'_>,
-) -> anyhow::Result<()>
+) -> Result<()>
 where
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
@@ -214,7 +214,7 @@ pub fn loglog_chart<'a, DB: DrawingBackend>(
     axes: &Axes<'_>,
     x: (f64, f64),
     y: (f64, f64),
-) -> anyhow::Result<LogLogChart<'a, DB>> {
+) -> Result<LogLogChart<'a, DB>> {
     let mut chart = chart_builder(area, axes)
         .build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale())
         .map_err(err)?;
@@ -232,7 +232,7 @@ pub fn linear_chart<'a, DB: DrawingBackend>(
     axes: &Axes<'_>,
     x: (f64, f64),
     y: (f64, f64),
-) -> anyhow::Result<LinearChart<'a, DB>> {
+) -> Result<LinearChart<'a, DB>> {
     let mut chart = chart_builder(area, axes)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(err)?;
@@ -249,7 +249,7 @@ pub fn swatch(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32
 pub fn legend<'a, DB: DrawingBackend + 'a, X, Y>(
     chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
     pos: SeriesLabelPosition,
-) -> anyhow::Result<()>
+) -> Result<()>
 where
     X: Ranged<ValueType = f64> + ValueFormatter<f64>,
     Y: Ranged<ValueType = f64> + ValueFormatter<f64>,

@@ -11,13 +11,8 @@ use std::process::ExitCode;
 use anyhow::Context;
 use serde::Serialize;
 
-pub mod experiments;
-mod figures;
-pub mod paper;
-mod report;
-pub mod theory;
-
-use experiments::{AXES, Fig5Row, Plan, StaticRun, Table1, TurntableRow};
+use mimu::reproduce::experiments::{self, AXES, Fig5Row, Plan, StaticRun, Table1, TurntableRow};
+use mimu::reproduce::{figures, report};
 
 /// Arguments of `mimu reproduce`.
 #[derive(Debug, clap::Args)]
@@ -216,12 +211,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
 
     // Fig 2 through the shared root-Allan-variance plot: the curves of sensor 1 with their
     // slope lines (ARW read at tau = 1 s, RRW at tau = 3 s, eqs 25-26).
-    let fig2: Vec<crate::plot::allan::AllanSeries> = t1
+    let fig2: Vec<mimu::plot::allan::AllanSeries> = t1
         .rows
         .iter()
         .filter(|r| r.sensor == 1)
         .zip(&t1.fig2)
-        .map(|(r, c)| crate::plot::allan::AllanSeries {
+        .map(|(r, c)| mimu::plot::allan::AllanSeries {
             label: c.label.clone(),
             unit: "deg/s".into(),
             points: (0..c.tau_s.len())
@@ -232,7 +227,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             bias: None,
         })
         .collect();
-    crate::plot::allan::plot_allan(
+    mimu::plot::allan::plot_allan(
         &out.join("fig2_allan_sensor1.svg"),
         &format!(
             "Fig 2: root Allan variance of sensor 1 (simulated {:.0} h static, {} Hz)",

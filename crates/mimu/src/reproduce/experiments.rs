@@ -2,7 +2,7 @@
 //! fuses, analyses, and returns its numbers next to the theory and the paper's.
 use std::collections::BTreeMap;
 
-use anyhow::Context;
+use crate::error::{Error, Result};
 use mimu_allan::{Deviation, Options, Phase, TauGrid, analyze_many, deviation_at, fit::TermUnits};
 use mimu_core::calib::SensorCalib;
 use mimu_core::chain::FusionChain;
@@ -128,7 +128,7 @@ fn simulate(
     seed: u64,
     threads: usize,
     mut f: impl FnMut(&Block),
-) -> anyhow::Result<u64> {
+) -> Result<u64> {
     let mut sim = ArraySimulator::new(cfg, profile, duration_s, seed)?;
     let mut block = Block::default();
     while sim.fill_block(&mut block, 8192, threads)? > 0 {
@@ -180,11 +180,7 @@ pub struct Table1 {
 }
 
 /// Table 1: a long static run at 100 Hz, every channel through the Allan analysis.
-pub fn table1(
-    plan: &Plan,
-    base: &ArrayConfig,
-    mut progress: impl FnMut(&str),
-) -> anyhow::Result<Table1> {
+pub fn table1(plan: &Plan, base: &ArrayConfig, mut progress: impl FnMut(&str)) -> Result<Table1> {
     let mut cfg = base.clone();
     cfg.rate_hz = plan.table1_rate_hz;
     let frames = (plan.table1_duration_s * cfg.rate_hz).round() as usize;
@@ -220,12 +216,16 @@ pub fn table1(
         let phases = cols
             .into_iter()
             .map(|c| Phase::from_rate(c, cfg.rate_hz))
-            .collect::<Result<Vec<_>, _>>()
-            .context("Table 1 phase")?;
+            .collect::<std::result::Result<Vec<_>, _>>()
+            .map_err(|e| Error::from(e).context("Table 1 phase"))?;
         let analyses = analyze_many(&phases, &allan_options());
         for (a, an) in analyses.into_iter().enumerate() {
-            let an = an.with_context(|| format!("Allan analysis of Gx{}", i + 1))?;
-            let pts = &an.curve(Deviation::Oadev).context("no OADEV curve")?.points;
+            let an =
+                an.map_err(|e| Error::from(e).context(format!("Allan analysis of Gx{}", i + 1)))?;
+            let pts = &an
+                .curve(Deviation::Oadev)
+                .ok_or_else(|| Error::invalid("no OADEV curve"))?
+                .points;
             let slope = mimu_allan::fit::slope_lines(pts, &units);
             let fit = mimu_allan::fit::weighted_fit(pts, 0.683, &units);
             let injected_arw = PAPER_TABLE1_ARW_DEG_PER_SQRT_S[i][a];
@@ -279,7 +279,7 @@ impl Calibration {
         sensors: &[usize],
         horizon: usize,
         rate_hz: f64,
-    ) -> anyhow::Result<FusionChain<f64, N_IMUS, CAP>> {
+    ) -> Result<FusionChain<f64, N_IMUS, CAP>> {
         let calib: Vec<SensorCalib<f64>> = sensors
             .iter()
             .map(|&i| self.sensor_calib(i, rate_hz))
@@ -292,7 +292,7 @@ impl Calibration {
                 shift: 0,
             },
         )
-        .map_err(|e| anyhow::anyhow!("fusion chain: {e}"))
+        .map_err(|e| Error::invalid(format!("fusion chain: {e}")))
     }
 }
 
@@ -351,8 +351,8 @@ pub struct StaticRun {
     pub fig8: Vec<Vec<Curve>>,
 }
 
-fn sigma_at_1s(series: Vec<f64>, rate_hz: f64) -> anyhow::Result<(f64, Phase)> {
-    let p = Phase::from_rate(series, rate_hz).context("phase")?;
+fn sigma_at_1s(series: Vec<f64>, rate_hz: f64) -> Result<(f64, Phase)> {
+    let p = Phase::from_rate(series, rate_hz).map_err(|e| Error::from(e).context("phase"))?;
     let (d, _) = deviation_at(
         p.samples(),
         p.tau0_s(),
@@ -368,7 +368,7 @@ pub fn static_run(
     cfg: &ArrayConfig,
     table1: &Table1,
     mut progress: impl FnMut(&str),
-) -> anyhow::Result<StaticRun> {
+) -> Result<StaticRun> {
     let fs = cfg.rate_hz;
     progress(&format!(
         "Tables 4-5: static {:.1} h",
@@ -439,7 +439,7 @@ pub fn static_run(
             }
             let o = chain
                 .process_frame(&rates, &valid)
-                .map_err(|e| anyhow::anyhow!("fusion: {e}"))?;
+                .map_err(|e| Error::invalid(format!("fusion: {e}")))?;
             if f >= skip {
                 for a in 0..3 {
                     out[a].push(o.rate_dps[a]);
@@ -470,7 +470,10 @@ pub fn static_run(
         });
     }
     drop(raw);
-    let full = table5.last().context("no full set")?.clone();
+    let full = table5
+        .last()
+        .ok_or_else(|| Error::invalid("no full set"))?
+        .clone();
     let mut table4 = BTreeMap::new();
     for a in 0..3 {
         let sensors: [f64; N_IMUS] = std::array::from_fn(|i| sensor_arw[i][a]);
@@ -499,7 +502,7 @@ pub fn static_run(
     for (k, an) in analyses.iter().enumerate() {
         let an = an
             .as_ref()
-            .map_err(|e| anyhow::anyhow!("Allan analysis: {e}"))?;
+            .map_err(|e| Error::invalid(format!("Allan analysis: {e}")))?;
         if k < 3 * N_IMUS {
             let (i, a) = (k / 3, k % 3);
             fig8[a].push(curve_of(format!("G{}{}", AXES[a], i + 1), an));
@@ -564,7 +567,7 @@ pub fn turntable(
     cfg: &ArrayConfig,
     calib: &Calibration,
     mut progress: impl FnMut(&str),
-) -> anyhow::Result<(Vec<TurntableRow>, Vec<Trace>)> {
+) -> Result<(Vec<TurntableRow>, Vec<Trace>)> {
     let fs = cfg.rate_hz;
     let mut rows = Vec::new();
     let mut traces = Vec::new();
@@ -608,7 +611,7 @@ pub fn turntable(
             for (f, v) in raw.iter().enumerate() {
                 let o = chain
                     .process_frame(v, &[[true; 3]; N_IMUS])
-                    .map_err(|e| anyhow::anyhow!("fusion: {e}"))?;
+                    .map_err(|e| Error::invalid(format!("fusion: {e}")))?;
                 if f + 1 >= n {
                     z.push(o.rate_dps[2]);
                 }
@@ -697,7 +700,7 @@ pub fn sine(
     cfg: &ArrayConfig,
     calib: &Calibration,
     mut progress: impl FnMut(&str),
-) -> anyhow::Result<(Vec<Fig5Row>, SineTrace)> {
+) -> Result<(Vec<Fig5Row>, SineTrace)> {
     progress("Fig 5: 0.5 Hz, 45 deg/s sine");
     let fs = cfg.rate_hz;
     let profile = ProfileSpec::Sine {
@@ -745,7 +748,7 @@ pub fn sine(
             out.push(
                 chain
                     .process_frame(v, &[[true; 3]; N_IMUS])
-                    .map_err(|e| anyhow::anyhow!("fusion: {e}"))?
+                    .map_err(|e| Error::invalid(format!("fusion: {e}")))?
                     .rate_dps[2],
             );
         }
@@ -755,7 +758,7 @@ pub fn sine(
             horizon: n,
             shift: 0,
         })
-        .map_err(|e| anyhow::anyhow!("filter: {e}"))?;
+        .map_err(|e| Error::invalid(format!("filter: {e}")))?;
         let exact: Vec<f64> = t_s
             .iter()
             .map(|t| filt.push(SINE_DPS * (w * t).sin()))
@@ -818,26 +821,19 @@ fn equal_correlation(s: &[f64], rho: f64) -> Vec<Vec<f64>> {
 fn fuser_weights(model: &[f64], rho: f64, gls: bool) -> Vec<f64> {
     let n = model.len();
     let u: Vec<f64> = if gls {
-        // R^-1 1 by Gauss-Jordan on the small n x n system.
-        let mut m = equal_correlation(model, rho);
-        for row in &mut m {
-            row.push(1.0);
+        // R^-1 1 through the core's Cholesky factorisation (R is symmetric positive definite)
+        let r = equal_correlation(model, rho);
+        let mut l = [[0.0f64; N_IMUS]; N_IMUS];
+        for i in 0..n {
+            l[i][..n].copy_from_slice(&r[i][..n]);
         }
-        for c in 0..n {
-            let p = m[c][c];
-            for k in c..=n {
-                m[c][k] /= p;
-            }
-            for r in 0..n {
-                if r != c {
-                    let f = m[r][c];
-                    for k in c..=n {
-                        m[r][k] -= f * m[c][k];
-                    }
-                }
-            }
+        let mut u = vec![1.0; n];
+        if mimu_core::linalg::cholesky_in_place(&mut l, n) {
+            mimu_core::linalg::cholesky_solve(&l, n, &mut u);
+        } else {
+            u.fill(f64::NAN);
         }
-        (0..n).map(|i| m[i][n]).collect()
+        u
     } else {
         model.iter().map(|v| v.powi(-2)).collect()
     };
@@ -864,7 +860,7 @@ pub fn correlation(
     cfg: &ArrayConfig,
     calib: &Calibration,
     mut progress: impl FnMut(&str),
-) -> anyhow::Result<Vec<CorrelationRow>> {
+) -> Result<Vec<CorrelationRow>> {
     let fs = cfg.rate_hz;
     let duration_s = plan.static_duration_s / 4.0;
     let mut rows = Vec::new();
@@ -899,7 +895,7 @@ pub fn correlation(
             .map(|i| calib.arw_deg_per_sqrt_s[i].map(|n| n * fs.sqrt()))
             .collect();
         let joint = mimu_core::fuse::JointFuser::<f64, N_IMUS>::from_std_correlation(&std, rho)
-            .map_err(|e| anyhow::anyhow!("joint fuser: {e}"))?;
+            .map_err(|e| Error::invalid(format!("joint fuser: {e}")))?;
         let sensors: Vec<SensorCalib<f64>> =
             all.iter().map(|&i| calib.sensor_calib(i, fs)).collect();
         let mut gls = FusionChain::<f64, N_IMUS, CAP>::with_fuser(
@@ -911,7 +907,7 @@ pub fn correlation(
                 shift: 0,
             },
         )
-        .map_err(|e| anyhow::anyhow!("fusion chain: {e}"))?;
+        .map_err(|e| Error::invalid(format!("fusion chain: {e}")))?;
         let mut d_out: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(raw.len()));
         let mut g_out: [Vec<f64>; 3] = std::array::from_fn(|_| Vec::with_capacity(raw.len()));
         let mut s_out: Vec<[Vec<f64>; 3]> = (0..N_IMUS)
@@ -921,10 +917,10 @@ pub fn correlation(
             let valid = [[true; 3]; N_IMUS];
             let d = diag
                 .process_frame(v, &valid)
-                .map_err(|e| anyhow::anyhow!("fusion: {e}"))?;
+                .map_err(|e| Error::invalid(format!("fusion: {e}")))?;
             let g = gls
                 .process_frame(v, &valid)
-                .map_err(|e| anyhow::anyhow!("fusion: {e}"))?;
+                .map_err(|e| Error::invalid(format!("fusion: {e}")))?;
             for a in 0..3 {
                 d_out[a].push(d.fused.rate[a]);
                 g_out[a].push(g.fused.rate[a]);
@@ -989,7 +985,7 @@ pub fn digitisation(
     plan: &Plan,
     cfg: &ArrayConfig,
     mut progress: impl FnMut(&str),
-) -> anyhow::Result<Digitisation> {
+) -> Result<Digitisation> {
     progress("digitisation: over-range sine");
     let peak = 2100.0;
     let d = cfg.digitizer;

@@ -53,33 +53,20 @@ pub fn fit_sine(t_s: &[f64], y: &[f64], f_hz: f64) -> (f64, f64) {
             }
         }
     }
-    let x = solve3(m, r);
+    // the normal equations (well conditioned for a sampled sine) by the core's inverse
+    let x = mimu_core::linalg::inverse(&m)
+        .map_or([f64::NAN; 3], |inv| mimu_core::linalg::mul_vec(&inv, &r));
     ((x[0] * x[0] + x[1] * x[1]).sqrt(), x[1].atan2(x[0]))
 }
 
-/// Solves a 3x3 system by Cramer's rule (the normal equations above are well conditioned).
-fn solve3(m: [[f64; 3]; 3], r: [f64; 3]) -> [f64; 3] {
-    let det = |a: &[[f64; 3]; 3]| {
-        a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
-            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
-            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
-    };
-    let d = det(&m);
-    std::array::from_fn(|k| {
-        let mut a = m;
-        for i in 0..3 {
-            a[i][k] = r[i];
-        }
-        det(&a) / d
-    })
-}
-
 /// Sample mean and standard deviation (n - 1).
+/// (The core's Welford accumulator; the std of one value is 0.)
 pub fn mean_std(xs: &[f64]) -> (f64, f64) {
-    let n = xs.len() as f64;
-    let mean = xs.iter().sum::<f64>() / n;
-    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    (mean, var.sqrt())
+    let mut w = mimu_core::calib::Welford::<f64>::new();
+    for &x in xs {
+        w.push(x);
+    }
+    (w.mean().unwrap_or(f64::NAN), w.std().unwrap_or(0.0))
 }
 
 #[cfg(test)]

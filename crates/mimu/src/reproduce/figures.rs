@@ -7,6 +7,8 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
+use crate::error::Result;
+
 use super::experiments::{Curve, SineTrace, Trace};
 use crate::plot::{Figure, err, log_range, render};
 
@@ -30,7 +32,7 @@ fn allan_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     title: &str,
     curves: &[Curve],
-) -> anyhow::Result<()> {
+) -> Result<()> {
     let (x0, x1) = log_range(curves.iter().flat_map(|c| c.tau_s.iter().copied()));
     let (y0, y1) = log_range(
         curves
@@ -93,7 +95,7 @@ fn allan_panel<DB: DrawingBackend>(
 
 /// Fig 8: root Allan variance of the static run, one panel per axis: the four sensors and the
 /// fused output.
-pub fn fig8(path: &Path, per_axis: &[Vec<Curve>], title: &str) -> anyhow::Result<()> {
+pub fn fig8(path: &Path, per_axis: &[Vec<Curve>], title: &str) -> Result<()> {
     render(path, (1500, 560), &Fig8 { per_axis, title })
 }
 
@@ -103,7 +105,7 @@ struct Fig8<'a> {
 }
 
 impl Figure for Fig8<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let (top, body) = root.split_vertically(40);
         top.titled(self.title, ("sans-serif", 22)).map_err(err)?;
         let panels = body.split_evenly((1, 3));
@@ -119,7 +121,7 @@ fn time_panel<DB: DrawingBackend>(
     title: &str,
     t: &[f64],
     series: &[(String, RGBColor, u32, &[f64])],
-) -> anyhow::Result<()> {
+) -> Result<()> {
     let x0 = t.first().copied().unwrap_or(0.0);
     let x1 = t.last().copied().unwrap_or(1.0).max(x0 + 1e-9);
     let (mut y0, mut y1) = series
@@ -172,7 +174,7 @@ fn time_panel<DB: DrawingBackend>(
 }
 
 /// Figs 6-7: the z rate of each sensor and of the fused output (N = 30) at three turntable rates.
-pub fn turntable(path: &Path, title: &str, traces: &[&Trace]) -> anyhow::Result<()> {
+pub fn turntable(path: &Path, title: &str, traces: &[&Trace]) -> Result<()> {
     let size = (1200, 300 * traces.len() as u32 + 40);
     render(path, size, &Turntable { title, traces })
 }
@@ -183,7 +185,7 @@ struct Turntable<'a> {
 }
 
 impl Figure for Turntable<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let (title, traces) = (self.title, self.traces);
         let (top, body) = root.split_vertically(40);
         top.titled(title, ("sans-serif", 22)).map_err(err)?;
@@ -227,14 +229,14 @@ impl Figure for Turntable<'_> {
 }
 
 /// Fig 5: the sine and the fused output for each horizon, over two periods and zoomed on a peak.
-pub fn fig5(path: &Path, tr: &SineTrace) -> anyhow::Result<()> {
+pub fn fig5(path: &Path, tr: &SineTrace) -> Result<()> {
     render(path, (1400, 560), &Fig5(tr))
 }
 
 struct Fig5<'a>(&'a SineTrace);
 
 impl Figure for Fig5<'_> {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<()> {
         let tr = self.0;
         let (top, body) = root.split_vertically(40);
         top.titled(
