@@ -1,5 +1,7 @@
 //! mimu as a library: the procedures the `mimu` command runs, for programs and bindings.
 //!
+//! - [`allan_input`]: any log as named channels for the Allan analysis (stamped streams sample by
+//!   sample, gaps found while reading, the rate from integer stamps).
 //! - [`calibrate`]: bias and noise terms per IMU and axis from a static log, rotations from a
 //!   Kalibr chain.
 //! - [`methods`]: the calibration as per-sensor corrections, the Kalman baseline's tuning, and
@@ -14,6 +16,7 @@
 //! The numerics live in the sub-crates it re-exports: [`core`] (`no_std` estimation: MMSE
 //! fuser eqs 8-10, iterative UFIR eqs 18-21, Kalman, fault detection), [`allan`] (Allan-family
 //! deviations, eqs 23-26), [`io`] (every log format) and [`sim`] (the array simulator).
+pub mod allan_input;
 pub mod calibrate;
 pub mod compare;
 mod error;

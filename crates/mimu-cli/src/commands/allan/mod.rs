@@ -15,9 +15,9 @@ use serde_json::{Value, json};
 use super::paths::{Named, check_outputs, some};
 use mimu::plot::allan::{AllanSeries, plot_allan};
 
-mod logs;
-pub use logs::OnGap;
-use logs::{is_framed_binary, read_csv, read_log, read_stream, stamped_streams};
+use mimu::allan_input::{
+    OnGap, is_framed_binary, read_csv, read_log, read_stream, stamped_streams,
+};
 
 /// Arguments of `mimu allan`.
 #[derive(Debug, clap::Args)]
@@ -62,7 +62,7 @@ pub struct Args {
     pub unit: Option<UnitMap>,
     /// A gap in a log with time stamps (ROS-style or EuRoC CSV: an interval over 2.5 median
     /// intervals): `error`, or analyse the `longest` stretch without one.
-    #[arg(long, value_enum, default_value = "error")]
+    #[arg(long, value_parser = parse_on_gap, default_value = "error")]
     pub on_gap: OnGap,
     /// Unit of a CSV's time column (s, ms, us, ns), overriding the header. Without it the unit
     /// is the header's (`t [ns]`, `t_ns`, `(s)`, a units row), else decided from the values of
@@ -144,6 +144,14 @@ impl UnitMap {
             }
         }
         Ok(())
+    }
+}
+
+fn parse_on_gap(s: &str) -> Result<OnGap, String> {
+    match s {
+        "error" => Ok(OnGap::Error),
+        "longest" => Ok(OnGap::Longest),
+        other => Err(format!("`{other}` is not error or longest")),
     }
 }
 
@@ -235,15 +243,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let columns = args.columns.as_deref();
     // the CSV reader applies --columns itself (and parses no other column); the log readers
     // read every channel, so the pick comes after them
+    let mut notes = Vec::new();
     let (tables, picked) = match stamped_streams(&args.input, &args.topic)? {
         // single-IMU streams with ns stamps, each at its own rate
         Some(streams) => (
             streams
                 .into_iter()
                 .map(|(prefix, s)| {
-                    read_stream(&args.input, prefix.as_deref(), s, args.rate, args.on_gap)
+                    read_stream(
+                        &args.input,
+                        prefix.as_deref(),
+                        s,
+                        args.rate,
+                        args.on_gap,
+                        &mut notes,
+                    )
                 })
-                .collect::<anyhow::Result<Vec<_>>>()?,
+                .collect::<mimu::Result<Vec<_>>>()?,
             false,
         ),
         None if is_framed_binary(&args.input) => (vec![read_log(&args.input, args.rate)?], false),
@@ -254,10 +270,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 columns,
                 args.time_unit,
                 args.on_gap,
+                &mut notes,
             )?],
             true,
         ),
     };
+    for note in &notes {
+        eprintln!("note: {note}");
+    }
     let kalibr_rate_hz = tables[0].rate_hz;
     let mut channels: Vec<(Channel, f64)> = tables
         .into_iter()

@@ -1,10 +1,11 @@
-//! How `mimu allan` reads the logs that are not its own CSV: mimu-io's formats, and single-IMU
+//! How the Allan analysis reads the logs that are not its own CSV: mimu-io's formats, and single-IMU
 //! streams with nanosecond stamps taken sample by sample.
 use std::path::Path;
 
-use anyhow::bail;
 use mimu_allan::input::{Channel, Table, rate_contradicts};
 use mimu_io::per_imu::SampleStream;
+
+use crate::error::{Result, fail};
 
 /// Intervals longer than this many median intervals are gaps (mimu-io's own gap bound for its
 /// grid is 2.5 periods).
@@ -14,7 +15,7 @@ const GAP_PERIODS: f64 = 2.5;
 const MISSED_PERIODS: f64 = 1.5;
 
 /// What to do with a gap in a stamped log.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum OnGap {
     /// Refuse the log, naming the gap.
     Error,
@@ -128,11 +129,12 @@ fn stretch(
     mut g: GapTracker,
     rate_hz: Option<f64>,
     on_gap: OnGap,
-) -> anyhow::Result<Stretch> {
+    notes: &mut Vec<String>,
+) -> Result<Stretch> {
     g.settle();
     let n = g.n;
     if n < 3 {
-        bail!("{}: {n} sample(s): too short for any tau", path.display());
+        fail!("{}: {n} sample(s): too short for any tau", path.display());
     }
     let median = g.median_ns.unwrap_or(1).max(1) as f64;
     let from_start = |t_ns: i64| (t_ns - g.first_ns) as f64 * 1e-9;
@@ -160,7 +162,7 @@ fn stretch(
             } else {
                 format!("{}: a gap", path.display())
             };
-            bail!(
+            fail!(
                 "{at}: {} gap(s), the widest {}: Allan deviations need a continuous log (--on-gap longest analyses the longest stretch between gaps)",
                 g.gaps.len(),
                 describe(widest)
@@ -182,8 +184,8 @@ fn stretch(
             t_start = iv.t_ns;
         }
         let (lo, hi, t_lo, t_hi) = best;
-        eprintln!(
-            "note: {}: {} gap(s) (the first {}); analysing the longest stretch without one: samples {}..{} ({} samples, t = {:.3} .. {:.3} s from the start)",
+        notes.push(format!(
+            "{}: {} gap(s) (the first {}); analysing the longest stretch without one: samples {}..{} ({} samples, t = {:.3} .. {:.3} s from the start)",
             path.display(),
             g.gaps.len(),
             describe(&g.gaps[0]),
@@ -192,11 +194,11 @@ fn stretch(
             hi - lo,
             from_start(t_lo),
             from_start(t_hi)
-        );
+        ));
         (lo, hi, t_lo, t_hi)
     };
     if hi - lo < 3 {
-        bail!(
+        fail!(
             "{}: the longest stretch without a gap has {} samples",
             path.display(),
             hi - lo
@@ -204,7 +206,7 @@ fn stretch(
     }
     let from_stamps = (hi - lo - 1) as f64 * 1e9 / (t_hi - t_lo) as f64;
     let rate = match rate_hz {
-        Some(r) if rate_contradicts(r, from_stamps) => bail!(
+        Some(r) if rate_contradicts(r, from_stamps) => fail!(
             "{}: --rate {r} Hz contradicts the time stamps ({from_stamps:.6} Hz over {} samples)",
             path.display(),
             hi - lo
@@ -214,11 +216,11 @@ fn stretch(
     };
     let missed = g.missed.iter().filter(|&&k| k > lo && k < hi).count();
     if missed > 0 {
-        eprintln!(
-            "note: {}: {missed} of {} intervals exceed {MISSED_PERIODS} median intervals (missed samples or stamp jitter); the samples are analysed as evenly spaced at {rate:.4} Hz",
+        notes.push(format!(
+            "{}: {missed} of {} intervals exceed {MISSED_PERIODS} median intervals (missed samples or stamp jitter); the samples are analysed as evenly spaced at {rate:.4} Hz",
             path.display(),
             hi - lo - 1
-        );
+        ));
     }
     Ok(Stretch {
         lo,
@@ -241,13 +243,14 @@ fn cut(cols: Vec<Channel>, s: &Stretch) -> Vec<Channel> {
 /// Reads one single-IMU stream with nanosecond stamps (an MCAP IMU topic; rad/s and m/s^2)
 /// sample by sample, as they are: putting them on a grid would interpolate, and interpolation
 /// lowers white noise, so the ARW would read low. Gaps and the rate as in [`stretch`].
-pub(super) fn read_stream(
+pub fn read_stream(
     path: &Path,
     prefix: Option<&str>,
     mut stream: Box<dyn SampleStream>,
     rate_hz: Option<f64>,
     on_gap: OnGap,
-) -> anyhow::Result<Table> {
+    notes: &mut Vec<String>,
+) -> Result<Table> {
     let path_owned = match prefix {
         Some(p) => std::path::PathBuf::from(format!("{} ({p})", path.display())),
         None => path.to_path_buf(),
@@ -281,7 +284,7 @@ pub(super) fn read_stream(
             }
         }
     }
-    let s = stretch(path, gaps, rate_hz, on_gap)?;
+    let s = stretch(path, gaps, rate_hz, on_gap, notes)?;
     Ok(Table {
         channels: cut(cols, &s),
         rate_hz: s.rate_hz,
@@ -294,13 +297,14 @@ pub(super) fn read_stream(
 /// are not parsed). With a time column, its integer-ns stamps give the rate and the gaps (as in
 /// [`stretch`]); without one, `rate_hz` is needed. A gyro or accelerometer column without a
 /// unit gets the unit mimu-io assumes for the file's layout, with a note.
-pub(super) fn read_csv(
+pub fn read_csv(
     path: &Path,
     rate_hz: Option<f64>,
     columns: Option<&[String]>,
     time_unit: Option<mimu_io::table::units::TimeUnit>,
     on_gap: OnGap,
-) -> anyhow::Result<Table> {
+    notes: &mut Vec<String>,
+) -> Result<Table> {
     use mimu_io::table::names::{Quantity, Role};
     use mimu_io::table::{TableOptions, TableReader, TimeSource};
     let mut t = TableReader::open(
@@ -318,7 +322,7 @@ pub(super) fn read_csv(
             for want in names {
                 match header.iter().position(|c| &c.name == want) {
                     Some(k) => v.push(k),
-                    None => bail!(
+                    None => fail!(
                         "{}:line {}: no column '{want}' (the header has: {})",
                         path.display(),
                         t.header_line(),
@@ -337,7 +341,7 @@ pub(super) fn read_csv(
             .collect(),
     };
     if wanted.is_empty() {
-        bail!("{}: no channel columns besides the time", path.display());
+        fail!("{}: no channel columns besides the time", path.display());
     }
     let assumed = mimu_io::csv_array::assumed_gyro_unit(&header, t.setting("gyro_unit"));
     let mut cols: Vec<Channel> = wanted
@@ -375,7 +379,7 @@ pub(super) fn read_csv(
     }
     if !stamped {
         let Some(rate) = rate_hz else {
-            bail!(
+            fail!(
                 "{}: {}",
                 path.display(),
                 if t.is_plain() {
@@ -386,14 +390,14 @@ pub(super) fn read_csv(
             );
         };
         if cols[0].samples.is_empty() {
-            bail!("{}: no data rows", path.display());
+            fail!("{}: no data rows", path.display());
         }
         return Ok(Table {
             channels: cols,
             rate_hz: rate,
         });
     }
-    let s = stretch(path, gaps, rate_hz, on_gap)?;
+    let s = stretch(path, gaps, rate_hz, on_gap, notes)?;
     Ok(Table {
         channels: cut(cols, &s),
         rate_hz: s.rate_hz,
@@ -401,15 +405,12 @@ pub(super) fn read_csv(
 }
 
 /// A single-IMU stream and the prefix of its channel names (none when it is the log's only one).
-pub(super) type NamedStream = (Option<String>, Box<dyn SampleStream>);
+pub type NamedStream = (Option<String>, Box<dyn SampleStream>);
 
 /// The single-IMU streams of a log with nanosecond stamps, each with the channel-name prefix it
 /// gets (none when there is one stream): the IMU topics of a ROS log (MCAP, ROS 2 bag, ROS 1
 /// bag), every one or those of `topics` (CSVs are read by [`read_csv`]). `None` for any other input (where `topics` must be empty).
-pub(super) fn stamped_streams(
-    path: &Path,
-    topics: &[String],
-) -> anyhow::Result<Option<Vec<NamedStream>>> {
+pub fn stamped_streams(path: &Path, topics: &[String]) -> Result<Option<Vec<NamedStream>>> {
     use mimu_io::Format;
     let format = mimu_io::detect(path);
     let streams: Vec<Box<dyn SampleStream>> = match format {
@@ -418,11 +419,11 @@ pub(super) fn stamped_streams(
         Ok(Format::Ros1Bag) => mimu_io::ros1_bag::open_topics(path, topics)?,
         // a directory that is not a bag: the same one-line error as the other commands
         Err(e) if path.is_dir() => return Err(e.into()),
-        Ok(other) if !topics.is_empty() => bail!(
+        Ok(other) if !topics.is_empty() => fail!(
             "{}: --topic is for ROS logs (MCAP, ROS 2 or ROS 1 bag); this is a {other}",
             path.display()
         ),
-        Err(_) if !topics.is_empty() => bail!(
+        Err(_) if !topics.is_empty() => fail!(
             "{}: --topic is for ROS logs (MCAP, ROS 2 or ROS 1 bag)",
             path.display()
         ),
@@ -442,7 +443,7 @@ pub(super) fn stamped_streams(
 
 /// True for the binary log formats of mimu-io whose IMUs share one clock (read by
 /// [`read_log`]).
-pub(super) fn is_framed_binary(path: &Path) -> bool {
+pub fn is_framed_binary(path: &Path) -> bool {
     matches!(
         mimu_io::detect(path),
         Ok(mimu_io::Format::MimuLog | mimu_io::Format::OpenShoe)
@@ -453,10 +454,7 @@ pub(super) fn is_framed_binary(path: &Path) -> bool {
 /// share one clock; the stamped streams go through [`read_stream`]) into one channel per IMU
 /// axis: `imu0_gx` .. and `imu0_ax` .. when there are accelerometers. A log with gaps beyond the
 /// reader's gap bound is refused: Allan deviations need a continuous record.
-pub(super) fn read_log(
-    path: &Path,
-    rate_hz: Option<f64>,
-) -> anyhow::Result<mimu_allan::input::Table> {
+pub fn read_log(path: &Path, rate_hz: Option<f64>) -> Result<mimu_allan::input::Table> {
     let options = mimu_io::ReadOptions {
         rate_hz,
         ..Default::default()
@@ -470,7 +468,7 @@ pub(super) fn read_log(
     let (mut t_first, mut t_last, mut count) = (0.0, 0.0, 0u64);
     while reader.next_frame(&mut frame)? {
         if let Some(i) = frame.valid.iter().position(|v| !v) {
-            bail!(
+            fail!(
                 "{}: IMU {} has a gap at t = {} s: Allan deviations need a continuous log",
                 path.display(),
                 meta.imu_names
@@ -498,7 +496,7 @@ pub(super) fn read_log(
         (Some(r), _) => r,
         (None, Some(r)) => r,
         (None, None) if count >= 2 && t_last > t_first => (count - 1) as f64 / (t_last - t_first),
-        _ => bail!("{}: the log states no rate: give --rate HZ", path.display()),
+        _ => fail!("{}: the log states no rate: give --rate HZ", path.display()),
     };
     let mut channels = Vec::new();
     for (k, samples) in cols.into_iter().enumerate() {
