@@ -17,7 +17,7 @@ import numpy as np
 
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MIMU = os.path.join(ROOT, "target", "release", "mimu")
-REF = os.path.join(ROOT, "..", "shared", "reference", "stable32")
+REF = os.path.join(ROOT, "tests", "data", "stable32")
 FUNCS = {
     "adev": allantools.adev,
     "oadev": allantools.oadev,

@@ -2,6 +2,7 @@
 //!
 //! - [`allan_input`]: any log as named channels for the Allan analysis (stamped streams sample by
 //!   sample, gaps found while reading, the rate from integer stamps).
+//! - [`allan_report`]: the analysis of named channels and its JSON, table, Kalibr yaml.
 //! - [`calibrate`]: bias and noise terms per IMU and axis from a static log, rotations from a
 //!   Kalibr chain.
 //! - [`methods`]: the calibration as per-sensor corrections, the Kalman baseline's tuning, and
@@ -17,6 +18,7 @@
 //! fuser eqs 8-10, iterative UFIR eqs 18-21, Kalman, fault detection), [`allan`] (Allan-family
 //! deviations, eqs 23-26), [`io`] (every log format) and [`sim`] (the array simulator).
 pub mod allan_input;
+pub mod allan_report;
 pub mod calibrate;
 pub mod compare;
 mod error;

@@ -1,19 +1,19 @@
 //! `mimu allan`: Allan-family deviations with confidence intervals and the IEEE 952 noise terms
 //! of every channel of a log, as a table, JSON, a root Allan variance plot and a Kalibr imu.yaml.
 //! A thin layer over `mimu_allan`.
-use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
-use mimu_allan::fit::{self, NoiseTerms, Term, TermUnits};
+use mimu::allan_report::{
+    Settings, analyze, file_name, kalibr_yaml, oadev_series, table_text, to_json,
+};
+use mimu::plot::allan::plot_allan;
 use mimu_allan::input::{Channel, pick_named};
-use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many};
-use serde_json::{Value, json};
+use mimu_allan::{DataKind, Deviation, Options, TauGrid};
 
 use super::paths::{Named, check_outputs, some};
-use mimu::plot::allan::{AllanSeries, plot_allan};
 
 use mimu::allan_input::{
     OnGap, is_framed_binary, read_csv, read_log, read_stream, stamped_streams,
@@ -187,36 +187,6 @@ fn parse_devs(s: &str) -> Result<DevList, String> {
     Ok(DevList(v))
 }
 
-/// What a channel measures, from its unit.
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Kind {
-    /// Angular rate; factor to rad/s.
-    Gyro(f64),
-    /// Specific force; factor to m/s^2.
-    Accel(f64),
-    Other,
-}
-
-fn kind_of(unit: &str) -> Kind {
-    match unit.trim().to_ascii_lowercase().replace(' ', "").as_str() {
-        "deg/s" | "dps" | "°/s" => Kind::Gyro(std::f64::consts::PI / 180.0),
-        "rad/s" => Kind::Gyro(1.0),
-        "m/s^2" | "m/s2" | "m/s/s" => Kind::Accel(1.0),
-        "g" => Kind::Accel(9.80665),
-        _ => Kind::Other,
-    }
-}
-
-/// One analysed channel.
-struct ChannelResult {
-    name: String,
-    unit: String,
-    samples: usize,
-    analysis: Analysis,
-    fit: Option<NoiseTerms>,
-    slope: Option<NoiseTerms>,
-}
-
 /// Difference terms above which `--taus all` gets a note on its cost (about 20 s on one core
 /// of the benchmark machine at 0.2 ns per term).
 const ALL_TAUS_NOTE_TERMS: f64 = 1e11;
@@ -317,8 +287,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         let names: Vec<&str> = channels.iter().map(|(c, _)| c.name.as_str()).collect();
         map.check_used(&names)?;
     }
-    let mut names = Vec::new();
-    let mut phases = Vec::new();
+    let mut resolved = Vec::new();
     let mut assumed = Vec::new();
     for (ch, rate_hz) in channels {
         let default_unit = if args.data == DataKind::Rate {
@@ -345,11 +314,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             }
             (None, None, None) => default_unit.to_string(),
         };
-        let samples = ch.samples.len();
-        let phase = Phase::new(ch.samples, args.data, rate_hz)
-            .with_context(|| format!("{}: channel '{}'", args.input.display(), ch.name))?;
-        names.push((ch.name, unit, samples));
-        phases.push(phase);
+        resolved.push((ch, unit, rate_hz));
     }
     if !assumed.is_empty() {
         eprintln!(
@@ -365,43 +330,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     if args.taus == TauGrid::All {
         // every m up to N/2: about N^2/4 terms per channel and deviation
-        let terms: f64 = phases
+        // rate data are integrated to phase: one point more than the samples
+        let points = |c: &(Channel, String, f64)| {
+            c.0.samples.len() + usize::from(args.data == DataKind::Rate)
+        };
+        let n = resolved.first().map_or(0, points);
+        let terms: f64 = resolved
             .iter()
-            .map(|p| (p.len() as f64).powi(2) / 4.0)
+            .map(|c| (points(c) as f64).powi(2) / 4.0)
             .sum::<f64>()
             * opts.deviations.len() as f64;
         if terms > ALL_TAUS_NOTE_TERMS {
             eprintln!(
-                "note: --taus all on {} sample(s) per channel is about {terms:.1e} difference terms (N^2/4 per channel and deviation), minutes or more; per-decade:K covers the same range in a fraction of a second",
-                phases.first().map_or(0, |p| p.len())
+                "note: --taus all on {n} sample(s) per channel is about {terms:.1e} difference terms (N^2/4 per channel and deviation), minutes or more; per-decade:K covers the same range in a fraction of a second"
             );
         }
     }
-    let analyses = analyze_many(&phases, &opts);
-    drop(phases);
-    let mut results = Vec::new();
-    for ((name, unit, samples), a) in names.into_iter().zip(analyses) {
-        let analysis = a.with_context(|| format!("{}: channel '{name}'", args.input.display()))?;
-        let units = TermUnits::for_rate_unit(&unit);
-        let (fit, slope) = match analysis.curve(Deviation::Oadev) {
-            Some(c) if args.data == DataKind::Rate => (
-                Some(fit::weighted_fit(&c.points, args.ci, &units)),
-                Some(fit::slope_lines(&c.points, &units)),
-            ),
-            _ => (None, None),
-        };
-        results.push(ChannelResult {
-            name,
-            unit,
-            samples,
-            analysis,
-            fit,
-            slope,
-        });
-    }
+    let results =
+        analyze(resolved, args.data, &opts).with_context(|| args.input.display().to_string())?;
+    let settings = Settings {
+        input: args.input.display().to_string(),
+        data: args.data,
+        taus: args.taus.clone(),
+        ci: args.ci,
+    };
     let json_to_stdout = args.json.as_deref().is_some_and(|p| p == Path::new("-"));
     if let Some(path) = &args.json {
-        let doc = to_json(&results, &args);
+        let doc = to_json(&results, &settings);
         let text = serde_json::to_string_pretty(&doc)?;
         if json_to_stdout {
             let mut out = std::io::stdout().lock();
@@ -413,37 +368,10 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     if !json_to_stdout {
         let mut out = std::io::stdout().lock();
-        out.write_all(table_text(&results, &args).as_bytes())?;
+        out.write_all(table_text(&results, &settings).as_bytes())?;
     }
     if let Some(path) = &args.plot {
-        let series: Vec<AllanSeries> = results
-            .iter()
-            .filter_map(|r| {
-                let c = r.analysis.curve(Deviation::Oadev)?;
-                Some(AllanSeries {
-                    label: r.name.clone(),
-                    unit: r.unit.clone(),
-                    points: c
-                        .points
-                        .iter()
-                        .map(|p| (p.tau_s, p.dev, p.ci_low, p.ci_high))
-                        .collect(),
-                    arw: r
-                        .fit
-                        .as_ref()
-                        .and_then(|f| f.arw.value.map(|v| (v, f.arw.unit.clone()))),
-                    rrw: r
-                        .fit
-                        .as_ref()
-                        .and_then(|f| f.rrw.value.map(|v| (v, f.rrw.unit.clone()))),
-                    bias: r.fit.as_ref().and_then(|f| {
-                        f.bias_instability
-                            .value
-                            .map(|v| (v, f.bias_instability.unit.clone()))
-                    }),
-                })
-            })
-            .collect();
+        let series = oadev_series(&results);
         if series.is_empty() {
             bail!("--plot draws OADEV: add oadev to --dev");
         }
@@ -455,310 +383,4 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     }
     Ok(ExitCode::SUCCESS)
-}
-
-fn file_name(p: &Path) -> String {
-    p.file_name().map_or_else(
-        || p.display().to_string(),
-        |n| n.to_string_lossy().into_owned(),
-    )
-}
-
-fn grid_name(g: &TauGrid) -> String {
-    match g {
-        TauGrid::Octave => "octave".into(),
-        TauGrid::Decade => "decade".into(),
-        TauGrid::All => "all".into(),
-        TauGrid::PerDecade(k) => format!("per-decade:{k}"),
-        TauGrid::Explicit(t) => t
-            .iter()
-            .map(|v| v.to_string())
-            .collect::<Vec<_>>()
-            .join(","),
-    }
-}
-
-fn term_json(t: &Term) -> Value {
-    let mut v = json!({
-        "value": t.value, "unit": t.unit, "ci_low": t.ci_low, "ci_high": t.ci_high, "tau_s": t.tau_s,
-    });
-    if let Some(r) = &t.reason {
-        v["reason"] = json!(r);
-    }
-    v
-}
-
-fn terms_json(n: &NoiseTerms) -> Value {
-    json!({
-        "method": n.method,
-        "arw": term_json(&n.arw),
-        "bias_instability": term_json(&n.bias_instability),
-        "rrw": term_json(&n.rrw),
-        "quantization": term_json(&n.quantization),
-        "rate_ramp": term_json(&n.rate_ramp),
-    })
-}
-
-fn to_json(results: &[ChannelResult], args: &Args) -> Value {
-    let channels: Vec<Value> = results
-        .iter()
-        .map(|r| {
-            let mut devs = serde_json::Map::new();
-            for c in &r.analysis.curves {
-                let pts: Vec<Value> = c
-                    .points
-                    .iter()
-                    .map(|p| {
-                        json!({"m": p.m, "tau_s": p.tau_s, "dev": p.dev, "n": p.n, "ci_low": p.ci_low,
-                               "ci_high": p.ci_high, "alpha": p.alpha, "edf": p.edf, "noise_id": p.noise_id})
-                    })
-                    .collect();
-                devs.insert(c.deviation.name().to_string(), Value::Array(pts));
-            }
-            let mut ch = json!({
-                "name": r.name,
-                "unit": r.unit,
-                "rate_hz": r.analysis.rate_hz,
-                "samples": r.samples,
-                "deviations": devs,
-            });
-            match (&r.fit, &r.slope) {
-                (Some(f), Some(s)) => {
-                    ch["noise"] = terms_json(f);
-                    ch["noise_slope_lines"] = terms_json(s);
-                    let (w, b) = (f.arw.value, f.rrw.value);
-                    let rate = r.analysis.rate_hz;
-                    ch["discrete"] = json!({
-                        "white_noise_sigma": {"value": w.map(|v| fit::discrete(v, 0.0, rate).0), "unit": r.unit,
-                            "note": "per-sample standard deviation of the white rate noise = ARW * sqrt(rate_hz)"},
-                        "bias_walk_sigma": {"value": b.map(|v| fit::discrete(0.0, v, rate).1), "unit": r.unit,
-                            "note": "per-sample step of the bias random walk = RRW / sqrt(rate_hz)"},
-                    });
-                }
-                _ => {
-                    let reason = if args.data == DataKind::Phase {
-                        "noise terms are defined for rate data (--data rate)"
-                    } else {
-                        "noise terms need oadev in --dev"
-                    };
-                    ch["noise"] = json!({"reason": reason});
-                }
-            }
-            ch
-        })
-        .collect();
-    json!({
-        "input": args.input.display().to_string(),
-        "data": if args.data == DataKind::Rate { "rate" } else { "phase" },
-        "taus": grid_name(&args.taus),
-        "confidence": args.ci,
-        "channels": channels,
-    })
-}
-
-fn fmt_tau(t: f64) -> String {
-    if (1e-3..1e7).contains(&t) {
-        format!("{t:.4}")
-    } else {
-        format!("{t:.6e}")
-    }
-}
-
-fn fmt_opt(v: Option<f64>) -> String {
-    v.map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"))
-}
-
-fn table_text(results: &[ChannelResult], args: &Args) -> String {
-    let mut s = String::new();
-    for r in results {
-        let _ = writeln!(
-            s,
-            "channel {} [{}]: {} samples at {} Hz, {} data, confidence {}",
-            r.name,
-            r.unit,
-            r.samples,
-            r.analysis.rate_hz,
-            if args.data == DataKind::Rate {
-                "rate"
-            } else {
-                "phase"
-            },
-            args.ci
-        );
-        for c in &r.analysis.curves {
-            let tdev = c.deviation == Deviation::Tdev;
-            let dev_unit = match (args.data, tdev) {
-                (DataKind::Rate, false) => r.unit.clone(),
-                (DataKind::Rate, true) => TermUnits::for_rate_unit(&r.unit).quantization,
-                (DataKind::Phase, false) => format!("{}/s", r.unit),
-                (DataKind::Phase, true) => r.unit.clone(),
-            };
-            let _ = writeln!(s, "  {} [{}]", c.deviation.name(), dev_unit);
-            let _ = writeln!(
-                s,
-                "  {:>10} {:>12} {:>10} {:>5} {:>12} {:>12} {:>12}",
-                "m", "tau [s]", "n", "alpha", "ci_low", "dev", "ci_high"
-            );
-            for p in &c.points {
-                let _ = writeln!(
-                    s,
-                    "  {:>10} {:>12} {:>10} {:>5} {:>12.5e} {:>12.5e} {:>12.5e}",
-                    p.m,
-                    fmt_tau(p.tau_s),
-                    p.n,
-                    p.alpha,
-                    p.ci_low,
-                    p.dev,
-                    p.ci_high
-                );
-            }
-        }
-        if let (Some(f), Some(sl)) = (&r.fit, &r.slope) {
-            let _ = writeln!(
-                s,
-                "  noise terms (continuous; weighted fit | paper's slope lines):"
-            );
-            for (label, a, b) in [
-                ("ARW N", &f.arw, &sl.arw),
-                (
-                    "bias instability B",
-                    &f.bias_instability,
-                    &sl.bias_instability,
-                ),
-                ("RRW K", &f.rrw, &sl.rrw),
-                ("quantization Q", &f.quantization, &sl.quantization),
-                ("rate ramp R", &f.rate_ramp, &sl.rate_ramp),
-            ] {
-                let one = |t: &Term| match t.value {
-                    Some(v) => format!(
-                        "{} [{}, {}]",
-                        fmt_opt(Some(v)),
-                        fmt_opt(t.ci_low),
-                        fmt_opt(t.ci_high)
-                    ),
-                    None => "n/a".to_string(),
-                };
-                let _ = writeln!(
-                    s,
-                    "    {label:<19} {:<38} | {:<38} {}",
-                    one(a),
-                    one(b),
-                    a.unit
-                );
-                for t in [a, b] {
-                    if let Some(reason) = &t.reason {
-                        let _ = writeln!(
-                            s,
-                            "      {} ({}): {reason}",
-                            label,
-                            if std::ptr::eq(t, a) { "fit" } else { "slope" }
-                        );
-                    }
-                }
-            }
-            if let Kind::Gyro(to_rad) = kind_of(&r.unit) {
-                if let Some(n) = f.arw.value {
-                    let _ = writeln!(
-                        s,
-                        "    ARW = {:.4e} deg/sqrt(h) = {:.4e} rad/s/sqrt(Hz); per-sample white sigma {:.4e} {}",
-                        n * to_rad.to_degrees() * 60.0,
-                        n * to_rad,
-                        fit::discrete(n, 0.0, r.analysis.rate_hz).0,
-                        r.unit
-                    );
-                }
-                if let Some(b) = f.bias_instability.value {
-                    let _ = writeln!(s, "    B = {:.4e} deg/h", b * to_rad.to_degrees() * 3600.0);
-                }
-                if let Some(k) = f.rrw.value {
-                    let _ = writeln!(
-                        s,
-                        "    RRW = {:.4e} rad/s^2/sqrt(Hz); per-sample bias-walk step {:.4e} {}",
-                        k * to_rad,
-                        fit::discrete(0.0, k, r.analysis.rate_hz).1,
-                        r.unit
-                    );
-                }
-            }
-        }
-        s.push('\n');
-    }
-    s
-}
-
-fn kalibr_yaml(results: &[ChannelResult], rate_hz: f64, input: &Path) -> anyhow::Result<String> {
-    let mut gyro: Vec<(String, f64, Option<f64>)> = Vec::new();
-    let mut acc: Vec<(String, f64, Option<f64>)> = Vec::new();
-    for r in results {
-        let Some(f) = &r.fit else { continue };
-        let (list, k) = match kind_of(&r.unit) {
-            Kind::Gyro(k) => (&mut gyro, k),
-            Kind::Accel(k) => (&mut acc, k),
-            Kind::Other => continue,
-        };
-        let Some(n) = f.arw.value else {
-            bail!(
-                "channel '{}': no angle/velocity random walk ({}), cannot write the Kalibr noise density; a Kalibr model needs a static log, and --columns leaves a channel out",
-                r.name,
-                f.arw.reason.as_deref().unwrap_or("the fit gives none")
-            );
-        };
-        list.push((r.name.clone(), n * k, f.rrw.value.map(|v| v * k)));
-    }
-    if gyro.is_empty() && acc.is_empty() {
-        bail!(
-            "--kalibr needs gyro (deg/s, rad/s) or accelerometer (m/s^2, g) channels from rate data with oadev"
-        );
-    }
-    let mut y = String::new();
-    let _ = writeln!(
-        y,
-        "# Kalibr IMU noise model, written by `mimu allan` from {}",
-        input.display()
-    );
-    let _ = writeln!(
-        y,
-        "# Continuous-time values (Kalibr's convention), the largest over the axes;"
-    );
-    let _ = writeln!(
-        y,
-        "# the discrete per-sample sigmas are density*sqrt(rate) and random_walk/sqrt(rate)."
-    );
-    let _ = writeln!(
-        y,
-        "# Kalibr recommends inflating these for real, non-static data."
-    );
-    for (kind, list, u_n, u_k) in [
-        ("gyroscope", &gyro, "rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)"),
-        ("accelerometer", &acc, "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"),
-    ] {
-        for (name, n, k) in list.iter() {
-            let _ = writeln!(
-                y,
-                "#   {name}: {kind}_noise_density {n:.6e} {u_n}, {kind}_random_walk {} {u_k}",
-                fmt_opt(*k)
-            );
-        }
-    }
-    for (kind, list, u_n, u_k) in [
-        ("gyroscope", &gyro, "rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)"),
-        ("accelerometer", &acc, "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"),
-    ] {
-        if list.is_empty() {
-            continue;
-        }
-        let n = list.iter().map(|e| e.1).fold(0.0, f64::max);
-        let _ = writeln!(y, "{kind}_noise_density: {n:.6e}  # {u_n}");
-        if list.iter().all(|e| e.2.is_some()) {
-            let k = list.iter().filter_map(|e| e.2).fold(0.0, f64::max);
-            let _ = writeln!(y, "{kind}_random_walk: {k:.6e}  # {u_k}");
-        } else {
-            bail!(
-                "no rate random walk visible in some {kind} channel (log too short?): cannot write {kind}_random_walk"
-            );
-        }
-    }
-    let _ = writeln!(y, "rostopic: /imu0");
-    let _ = writeln!(y, "update_rate: {rate_hz}  # Hz");
-    Ok(y)
 }

@@ -1,0 +1,438 @@
+//! The report of an Allan analysis of named channels: each channel's deviations and noise
+//! terms (the weighted fit and the paper's slope lines, eqs 23-26), as the JSON document, the
+//! text table and the Kalibr `imu.yaml` of `mimu allan`, and the series of its plot.
+use std::fmt::Write as _;
+use std::path::Path;
+
+use mimu_allan::fit::{self, NoiseTerms, Term, TermUnits};
+use mimu_allan::input::Channel;
+use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many};
+use serde_json::{Value, json};
+
+use crate::error::{Error, Result, fail};
+use crate::plot::allan::AllanSeries;
+
+/// Analyses `channels` (each with its unit resolved and its rate) with `options`; `data` says
+/// whether they are rates or phases. The OADEV of rate data also gets both noise-term fits.
+pub fn analyze(
+    channels: Vec<(Channel, String, f64)>,
+    data: DataKind,
+    options: &Options,
+) -> Result<Vec<ChannelResult>> {
+    let mut names = Vec::new();
+    let mut phases = Vec::new();
+    for (ch, unit, rate_hz) in channels {
+        let samples = ch.samples.len();
+        let phase = Phase::new(ch.samples, data, rate_hz)
+            .map_err(|e| Error::from(e).context(format!("channel '{}'", ch.name)))?;
+        names.push((ch.name, unit, samples));
+        phases.push(phase);
+    }
+    let analyses = analyze_many(&phases, options);
+    drop(phases);
+    let mut results = Vec::new();
+    for ((name, unit, samples), a) in names.into_iter().zip(analyses) {
+        let analysis = a.map_err(|e| Error::from(e).context(format!("channel '{name}'")))?;
+        let units = TermUnits::for_rate_unit(&unit);
+        let (fit, slope) = match analysis.curve(Deviation::Oadev) {
+            Some(c) if data == DataKind::Rate => (
+                Some(fit::weighted_fit(&c.points, options.confidence, &units)),
+                Some(fit::slope_lines(&c.points, &units)),
+            ),
+            _ => (None, None),
+        };
+        results.push(ChannelResult {
+            name,
+            unit,
+            samples,
+            analysis,
+            fit,
+            slope,
+        });
+    }
+    Ok(results)
+}
+
+/// The OADEV series of the results, for [`crate::plot::allan::plot_allan`].
+pub fn oadev_series(results: &[ChannelResult]) -> Vec<AllanSeries> {
+    results
+        .iter()
+        .filter_map(|r| {
+            let c = r.analysis.curve(Deviation::Oadev)?;
+            let term = |t: &Term| t.value.map(|v| (v, t.unit.clone()));
+            Some(AllanSeries {
+                label: r.name.clone(),
+                unit: r.unit.clone(),
+                points: c
+                    .points
+                    .iter()
+                    .map(|p| (p.tau_s, p.dev, p.ci_low, p.ci_high))
+                    .collect(),
+                arw: r.fit.as_ref().and_then(|f| term(&f.arw)),
+                rrw: r.fit.as_ref().and_then(|f| term(&f.rrw)),
+                bias: r.fit.as_ref().and_then(|f| term(&f.bias_instability)),
+            })
+        })
+        .collect()
+}
+
+/// What a channel measures.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Kind {
+    /// Angular rate; factor to rad/s.
+    Gyro(f64),
+    /// Specific force; factor to m/s^2.
+    Accel(f64),
+    /// Anything else.
+    Other,
+}
+
+/// What a channel measures, from its unit.
+pub fn kind_of(unit: &str) -> Kind {
+    match unit.trim().to_ascii_lowercase().replace(' ', "").as_str() {
+        "deg/s" | "dps" | "°/s" => Kind::Gyro(std::f64::consts::PI / 180.0),
+        "rad/s" => Kind::Gyro(1.0),
+        "m/s^2" | "m/s2" | "m/s/s" => Kind::Accel(1.0),
+        "g" => Kind::Accel(9.80665),
+        _ => Kind::Other,
+    }
+}
+
+/// One analysed channel.
+pub struct ChannelResult {
+    /// Channel name.
+    pub name: String,
+    /// Unit of the samples (rate data) or of the phase.
+    pub unit: String,
+    /// Samples analysed.
+    pub samples: usize,
+    /// The deviations.
+    pub analysis: Analysis,
+    /// The weighted fit of the noise terms (rate data, OADEV).
+    pub fit: Option<NoiseTerms>,
+    /// The paper's slope lines (rate data, OADEV).
+    pub slope: Option<NoiseTerms>,
+}
+
+/// What the report says about the run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Settings {
+    /// The input's name.
+    pub input: String,
+    /// Rate or phase data.
+    pub data: DataKind,
+    /// The tau grid asked for.
+    pub taus: TauGrid,
+    /// The confidence level of the bounds.
+    pub ci: f64,
+}
+
+/// The file name of a path (for titles).
+pub fn file_name(p: &Path) -> String {
+    p.file_name().map_or_else(
+        || p.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    )
+}
+
+fn grid_name(g: &TauGrid) -> String {
+    match g {
+        TauGrid::Octave => "octave".into(),
+        TauGrid::Decade => "decade".into(),
+        TauGrid::All => "all".into(),
+        TauGrid::PerDecade(k) => format!("per-decade:{k}"),
+        TauGrid::Explicit(t) => t
+            .iter()
+            .map(|v| v.to_string())
+            .collect::<Vec<_>>()
+            .join(","),
+    }
+}
+
+fn term_json(t: &Term) -> Value {
+    let mut v = json!({
+        "value": t.value, "unit": t.unit, "ci_low": t.ci_low, "ci_high": t.ci_high, "tau_s": t.tau_s,
+    });
+    if let Some(r) = &t.reason {
+        v["reason"] = json!(r);
+    }
+    v
+}
+
+fn terms_json(n: &NoiseTerms) -> Value {
+    json!({
+        "method": n.method,
+        "arw": term_json(&n.arw),
+        "bias_instability": term_json(&n.bias_instability),
+        "rrw": term_json(&n.rrw),
+        "quantization": term_json(&n.quantization),
+        "rate_ramp": term_json(&n.rate_ramp),
+    })
+}
+
+/// The results as the JSON document of `mimu allan --json`.
+pub fn to_json(results: &[ChannelResult], args: &Settings) -> Value {
+    let channels: Vec<Value> = results
+        .iter()
+        .map(|r| {
+            let mut devs = serde_json::Map::new();
+            for c in &r.analysis.curves {
+                let pts: Vec<Value> = c
+                    .points
+                    .iter()
+                    .map(|p| {
+                        json!({"m": p.m, "tau_s": p.tau_s, "dev": p.dev, "n": p.n, "ci_low": p.ci_low,
+                               "ci_high": p.ci_high, "alpha": p.alpha, "edf": p.edf, "noise_id": p.noise_id})
+                    })
+                    .collect();
+                devs.insert(c.deviation.name().to_string(), Value::Array(pts));
+            }
+            let mut ch = json!({
+                "name": r.name,
+                "unit": r.unit,
+                "rate_hz": r.analysis.rate_hz,
+                "samples": r.samples,
+                "deviations": devs,
+            });
+            match (&r.fit, &r.slope) {
+                (Some(f), Some(s)) => {
+                    ch["noise"] = terms_json(f);
+                    ch["noise_slope_lines"] = terms_json(s);
+                    let (w, b) = (f.arw.value, f.rrw.value);
+                    let rate = r.analysis.rate_hz;
+                    ch["discrete"] = json!({
+                        "white_noise_sigma": {"value": w.map(|v| fit::discrete(v, 0.0, rate).0), "unit": r.unit,
+                            "note": "per-sample standard deviation of the white rate noise = ARW * sqrt(rate_hz)"},
+                        "bias_walk_sigma": {"value": b.map(|v| fit::discrete(0.0, v, rate).1), "unit": r.unit,
+                            "note": "per-sample step of the bias random walk = RRW / sqrt(rate_hz)"},
+                    });
+                }
+                _ => {
+                    let reason = if args.data == DataKind::Phase {
+                        "noise terms are defined for rate data (--data rate)"
+                    } else {
+                        "noise terms need oadev in --dev"
+                    };
+                    ch["noise"] = json!({"reason": reason});
+                }
+            }
+            ch
+        })
+        .collect();
+    json!({
+        "input": args.input,
+        "data": if args.data == DataKind::Rate { "rate" } else { "phase" },
+        "taus": grid_name(&args.taus),
+        "confidence": args.ci,
+        "channels": channels,
+    })
+}
+
+fn fmt_tau(t: f64) -> String {
+    if (1e-3..1e7).contains(&t) {
+        format!("{t:.4}")
+    } else {
+        format!("{t:.6e}")
+    }
+}
+
+fn fmt_opt(v: Option<f64>) -> String {
+    v.map_or_else(|| "-".to_string(), |x| format!("{x:.4e}"))
+}
+
+/// The results as the text table of `mimu allan`.
+pub fn table_text(results: &[ChannelResult], args: &Settings) -> String {
+    let mut s = String::new();
+    for r in results {
+        let _ = writeln!(
+            s,
+            "channel {} [{}]: {} samples at {} Hz, {} data, confidence {}",
+            r.name,
+            r.unit,
+            r.samples,
+            r.analysis.rate_hz,
+            if args.data == DataKind::Rate {
+                "rate"
+            } else {
+                "phase"
+            },
+            args.ci
+        );
+        for c in &r.analysis.curves {
+            let tdev = c.deviation == Deviation::Tdev;
+            let dev_unit = match (args.data, tdev) {
+                (DataKind::Rate, false) => r.unit.clone(),
+                (DataKind::Rate, true) => TermUnits::for_rate_unit(&r.unit).quantization,
+                (DataKind::Phase, false) => format!("{}/s", r.unit),
+                (DataKind::Phase, true) => r.unit.clone(),
+            };
+            let _ = writeln!(s, "  {} [{}]", c.deviation.name(), dev_unit);
+            let _ = writeln!(
+                s,
+                "  {:>10} {:>12} {:>10} {:>5} {:>12} {:>12} {:>12}",
+                "m", "tau [s]", "n", "alpha", "ci_low", "dev", "ci_high"
+            );
+            for p in &c.points {
+                let _ = writeln!(
+                    s,
+                    "  {:>10} {:>12} {:>10} {:>5} {:>12.5e} {:>12.5e} {:>12.5e}",
+                    p.m,
+                    fmt_tau(p.tau_s),
+                    p.n,
+                    p.alpha,
+                    p.ci_low,
+                    p.dev,
+                    p.ci_high
+                );
+            }
+        }
+        if let (Some(f), Some(sl)) = (&r.fit, &r.slope) {
+            let _ = writeln!(
+                s,
+                "  noise terms (continuous; weighted fit | paper's slope lines):"
+            );
+            for (label, a, b) in [
+                ("ARW N", &f.arw, &sl.arw),
+                (
+                    "bias instability B",
+                    &f.bias_instability,
+                    &sl.bias_instability,
+                ),
+                ("RRW K", &f.rrw, &sl.rrw),
+                ("quantization Q", &f.quantization, &sl.quantization),
+                ("rate ramp R", &f.rate_ramp, &sl.rate_ramp),
+            ] {
+                let one = |t: &Term| match t.value {
+                    Some(v) => format!(
+                        "{} [{}, {}]",
+                        fmt_opt(Some(v)),
+                        fmt_opt(t.ci_low),
+                        fmt_opt(t.ci_high)
+                    ),
+                    None => "n/a".to_string(),
+                };
+                let _ = writeln!(
+                    s,
+                    "    {label:<19} {:<38} | {:<38} {}",
+                    one(a),
+                    one(b),
+                    a.unit
+                );
+                for t in [a, b] {
+                    if let Some(reason) = &t.reason {
+                        let _ = writeln!(
+                            s,
+                            "      {} ({}): {reason}",
+                            label,
+                            if std::ptr::eq(t, a) { "fit" } else { "slope" }
+                        );
+                    }
+                }
+            }
+            if let Kind::Gyro(to_rad) = kind_of(&r.unit) {
+                if let Some(n) = f.arw.value {
+                    let _ = writeln!(
+                        s,
+                        "    ARW = {:.4e} deg/sqrt(h) = {:.4e} rad/s/sqrt(Hz); per-sample white sigma {:.4e} {}",
+                        n * to_rad.to_degrees() * 60.0,
+                        n * to_rad,
+                        fit::discrete(n, 0.0, r.analysis.rate_hz).0,
+                        r.unit
+                    );
+                }
+                if let Some(b) = f.bias_instability.value {
+                    let _ = writeln!(s, "    B = {:.4e} deg/h", b * to_rad.to_degrees() * 3600.0);
+                }
+                if let Some(k) = f.rrw.value {
+                    let _ = writeln!(
+                        s,
+                        "    RRW = {:.4e} rad/s^2/sqrt(Hz); per-sample bias-walk step {:.4e} {}",
+                        k * to_rad,
+                        fit::discrete(0.0, k, r.analysis.rate_hz).1,
+                        r.unit
+                    );
+                }
+            }
+        }
+        s.push('\n');
+    }
+    s
+}
+
+/// A Kalibr `imu.yaml` from the gyro and accelerometer channels' fitted noise terms.
+pub fn kalibr_yaml(results: &[ChannelResult], rate_hz: f64, input: &Path) -> Result<String> {
+    let mut gyro: Vec<(String, f64, Option<f64>)> = Vec::new();
+    let mut acc: Vec<(String, f64, Option<f64>)> = Vec::new();
+    for r in results {
+        let Some(f) = &r.fit else { continue };
+        let (list, k) = match kind_of(&r.unit) {
+            Kind::Gyro(k) => (&mut gyro, k),
+            Kind::Accel(k) => (&mut acc, k),
+            Kind::Other => continue,
+        };
+        let Some(n) = f.arw.value else {
+            fail!(
+                "channel '{}': no angle/velocity random walk ({}), cannot write the Kalibr noise density; a Kalibr model needs a static log, and --columns leaves a channel out",
+                r.name,
+                f.arw.reason.as_deref().unwrap_or("the fit gives none")
+            );
+        };
+        list.push((r.name.clone(), n * k, f.rrw.value.map(|v| v * k)));
+    }
+    if gyro.is_empty() && acc.is_empty() {
+        fail!(
+            "--kalibr needs gyro (deg/s, rad/s) or accelerometer (m/s^2, g) channels from rate data with oadev"
+        );
+    }
+    let mut y = String::new();
+    let _ = writeln!(
+        y,
+        "# Kalibr IMU noise model, written by `mimu allan` from {}",
+        input.display()
+    );
+    let _ = writeln!(
+        y,
+        "# Continuous-time values (Kalibr's convention), the largest over the axes;"
+    );
+    let _ = writeln!(
+        y,
+        "# the discrete per-sample sigmas are density*sqrt(rate) and random_walk/sqrt(rate)."
+    );
+    let _ = writeln!(
+        y,
+        "# Kalibr recommends inflating these for real, non-static data."
+    );
+    for (kind, list, u_n, u_k) in [
+        ("gyroscope", &gyro, "rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)"),
+        ("accelerometer", &acc, "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"),
+    ] {
+        for (name, n, k) in list.iter() {
+            let _ = writeln!(
+                y,
+                "#   {name}: {kind}_noise_density {n:.6e} {u_n}, {kind}_random_walk {} {u_k}",
+                fmt_opt(*k)
+            );
+        }
+    }
+    for (kind, list, u_n, u_k) in [
+        ("gyroscope", &gyro, "rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)"),
+        ("accelerometer", &acc, "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"),
+    ] {
+        if list.is_empty() {
+            continue;
+        }
+        let n = list.iter().map(|e| e.1).fold(0.0, f64::max);
+        let _ = writeln!(y, "{kind}_noise_density: {n:.6e}  # {u_n}");
+        if list.iter().all(|e| e.2.is_some()) {
+            let k = list.iter().filter_map(|e| e.2).fold(0.0, f64::max);
+            let _ = writeln!(y, "{kind}_random_walk: {k:.6e}  # {u_k}");
+        } else {
+            fail!(
+                "no rate random walk visible in some {kind} channel (log too short?): cannot write {kind}_random_walk"
+            );
+        }
+    }
+    let _ = writeln!(y, "rostopic: /imu0");
+    let _ = writeln!(y, "update_rate: {rate_hz}  # Hz");
+    Ok(y)
+}
