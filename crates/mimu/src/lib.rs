@@ -11,6 +11,7 @@
 //!   built once from a calibration and run frame by frame ([`fault_stage`]: the fault layer).
 //! - [`compare`]: every method scored on the same log (ARW, bias instability, std, RMS error,
 //!   lag, CPU), against a [`truth`] read by column names with its time base aligned.
+//! - [`horizon_noise`]: the fused noise statistics the horizon N is chosen from.
 //! - [`reproduce`]: the paper's experiments, report and figures; [`plot`]: the figures (SVG or
 //!   PNG with an embedded font: Allan deviations, time series, horizon curves).
 //!
@@ -23,6 +24,7 @@ pub mod calibrate;
 pub mod compare;
 mod error;
 pub mod fault_stage;
+pub mod horizon_noise;
 pub mod methods;
 pub mod pipeline;
 pub mod plot;

@@ -6,21 +6,19 @@
 //! fused static rate, read by the paper's slope lines). Figures are per axis and then combined as
 //! the RMS over the three axes. Everything is in deg/s.
 use std::io::Write;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
-use mimu_allan::{Options, Phase, TermUnits, analyze, fit};
 use mimu_core::horizon::{
     Candidate, Scenario, allan_minimum_tau_s, amplitude_rule, candidate, noise_optimum_k1,
     noise_rule, residual_rule,
 };
 use mimu_core::ufir::PolyConfig;
-use mimu_io::{Calibration, GyroUnit, ReadOptions};
 use serde_json::{Value, json};
 
-use super::methods::{Loaded, body_axis, sensors};
 use super::paths::{Named, check_outputs, some};
+use mimu::horizon_noise::{Noise, from_calib, from_static, fuse_series, load};
 
 /// Arguments of `mimu horizon`.
 #[derive(Debug, clap::Args)]
@@ -62,184 +60,6 @@ pub struct Args {
     /// Write a figure in the style of the paper's Fig 5 (SVG or PNG by extension).
     #[arg(long)]
     pub plot: Option<PathBuf>,
-}
-
-/// Noise statistics per body axis, deg/s units.
-struct Noise {
-    /// Per-sample variance of the fused rate at --rate, (deg/s)^2.
-    sigma_v2: [f64; 3],
-    /// Per-step variance of the fused rate random walk, (deg/s)^2; `None` if unknown.
-    sigma_w2: Option<[f64; 3]>,
-    /// Fused ARW, deg/sqrt(s).
-    arw: [f64; 3],
-    /// Fused RRW, deg/s/sqrt(s).
-    rrw: Option<[f64; 3]>,
-    /// Where they come from.
-    source: String,
-    /// Per IMU: bias (deg/s, sensor frame) and inverse-variance weights per body axis, and the
-    /// rotations, to fuse --data.
-    fuse: FuseWith,
-}
-
-struct FuseWith {
-    bias: Vec<[f64; 3]>,
-    weight: Vec<[f64; 3]>,
-    rotation: Vec<[[f64; 3]; 3]>,
-}
-
-fn from_calib(path: &Path, rate_hz: f64) -> anyhow::Result<Noise> {
-    let calib = Calibration::read(path)?;
-    let to_deg = calib.gyro_unit.factor_to(GyroUnit::DegPerS);
-    let n = calib.imu.len();
-    let mut arw = [0.0; 3];
-    let mut rrw = Some([0.0; 3]);
-    let rrw_all: Option<Vec<[f64; 3]>> = calib.imu.iter().map(|c| c.rrw).collect();
-    let mut weight = vec![[0.0; 3]; n];
-    for a in 0..3 {
-        let arw_i: Vec<f64> = calib
-            .imu
-            .iter()
-            .map(|c| body_axis(&c.rotation_or_identity(), c.arw.map(|v| v * to_deg), a))
-            .collect();
-        let inv: f64 = arw_i.iter().map(|v| v.powi(-2)).sum();
-        arw[a] = inv.powf(-0.5);
-        for i in 0..n {
-            weight[i][a] = arw_i[i].powi(-2) / inv;
-        }
-        if let (Some(r), Some(k_all)) = (rrw.as_mut(), &rrw_all) {
-            let s: f64 = calib
-                .imu
-                .iter()
-                .zip(k_all)
-                .enumerate()
-                .map(|(i, (c, k))| {
-                    let k = body_axis(&c.rotation_or_identity(), k.map(|v| v * to_deg), a);
-                    (weight[i][a] * k).powi(2)
-                })
-                .sum();
-            r[a] = s.sqrt();
-        }
-    }
-    if rrw_all.is_none() {
-        rrw = None;
-    }
-    if rrw.is_some_and(|r| r.iter().all(|v| *v == 0.0)) {
-        rrw = None;
-    }
-    let sensors = sensors(&calib, path, GyroUnit::DegPerS)?;
-    Ok(Noise {
-        sigma_v2: arw.map(|a| a * a * rate_hz),
-        sigma_w2: rrw.map(|r| r.map(|k| k * k / rate_hz)),
-        arw,
-        rrw,
-        source: format!("calibration {}", path.display()),
-        fuse: FuseWith {
-            bias: sensors.iter().map(|s| s.bias_dps).collect(),
-            weight,
-            rotation: sensors.iter().map(|s| *s.rotation.matrix()).collect(),
-        },
-    })
-}
-
-fn load(path: &Path) -> anyhow::Result<Loaded> {
-    let mut r = mimu_io::open_log(&[path.to_path_buf()], &ReadOptions::default())?;
-    Loaded::read(r.as_mut()).with_context(|| path.display().to_string())
-}
-
-fn from_static(path: &Path, rate_hz: f64) -> anyhow::Result<Noise> {
-    let log = load(path)?;
-    let to_deg = log.unit.factor_to(GyroUnit::DegPerS);
-    let n = log.imu_count;
-    let (mut sum, mut sum2, mut cnt) = (vec![[0.0; 3]; n], vec![[0.0; 3]; n], vec![0u64; n]);
-    for (g, v) in log.gyro.iter().zip(&log.valid) {
-        for i in 0..n {
-            if v[i] {
-                cnt[i] += 1;
-                for a in 0..3 {
-                    sum[i][a] += g[i][a] * to_deg;
-                    sum2[i][a] += (g[i][a] * to_deg).powi(2);
-                }
-            }
-        }
-    }
-    let mut bias = vec![[0.0; 3]; n];
-    let mut weight = vec![[0.0; 3]; n];
-    for a in 0..3 {
-        let mut inv = 0.0;
-        for i in 0..n {
-            if cnt[i] < 2 {
-                bail!("{}: IMU {i} has fewer than 2 valid samples", path.display());
-            }
-            let m = sum[i][a] / cnt[i] as f64;
-            bias[i][a] = m;
-            let var = (sum2[i][a] / cnt[i] as f64 - m * m).max(f64::MIN_POSITIVE);
-            weight[i][a] = 1.0 / var;
-            inv += 1.0 / var;
-        }
-        for w in weight.iter_mut() {
-            w[a] /= inv;
-        }
-    }
-    let fuse = FuseWith {
-        bias,
-        weight,
-        rotation: vec![[[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]; n],
-    };
-    let fused = fuse_series(&log, &fuse);
-    let log_rate = log.rate_hz();
-    let units = TermUnits::for_rate_unit("deg/s");
-    let (mut arw, mut rrw) = ([0.0; 3], Some([0.0; 3]));
-    for a in 0..3 {
-        let phase = Phase::from_rate(fused[a].clone(), log_rate)
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-        let an = analyze(&phase, &Options::default())
-            .map_err(|e| anyhow::anyhow!("{}: {e}", path.display()))?;
-        let terms = fit::slope_lines(&an.curves[0].points, &units);
-        arw[a] = terms.arw.value.with_context(|| {
-            format!(
-                "{}: no -1/2 slope in the Allan deviation of the fused axis {a}",
-                path.display()
-            )
-        })?;
-        match (terms.rrw.value, rrw.as_mut()) {
-            (Some(k), Some(r)) => r[a] = k,
-            _ => rrw = None,
-        }
-    }
-    Ok(Noise {
-        sigma_v2: arw.map(|a| a * a * rate_hz),
-        sigma_w2: rrw.map(|r| r.map(|k| k * k / rate_hz)),
-        arw,
-        rrw,
-        source: format!(
-            "static log {} (Allan slope lines of the fused rate)",
-            path.display()
-        ),
-        fuse,
-    })
-}
-
-/// The fused body rate per axis (deg/s) of the frames where every IMU is valid.
-fn fuse_series(log: &Loaded, f: &FuseWith) -> [Vec<f64>; 3] {
-    let to_deg = log.unit.factor_to(GyroUnit::DegPerS);
-    let mut out: [Vec<f64>; 3] = Default::default();
-    for (g, v) in log.gyro.iter().zip(&log.valid) {
-        if !v.iter().all(|&x| x) {
-            continue;
-        }
-        for a in 0..3 {
-            let mut z = 0.0;
-            for i in 0..log.imu_count {
-                let r = &f.rotation[i];
-                let body: f64 = (0..3)
-                    .map(|k| r[a][k] * (g[i][k] * to_deg - f.bias[i][k]))
-                    .sum();
-                z += f.weight[i][a] * body;
-            }
-            out[a].push(z);
-        }
-    }
-    out
 }
 
 fn opt(v: Option<f64>) -> Value {
