@@ -12,6 +12,8 @@
 //! - [`compare`]: every method scored on the same log (ARW, bias instability, std, RMS error,
 //!   lag, CPU), against a [`truth`] read by column names with its time base aligned.
 //! - [`horizon_noise`]: the fused noise statistics the horizon N is chosen from.
+//! - [`info`]: what a log holds, in one streaming pass (statistics, saturation, stuck runs,
+//!   intervals, integrated sections).
 //! - [`reproduce`]: the paper's experiments, report and figures; [`plot`]: the figures (SVG or
 //!   PNG with an embedded font: Allan deviations, time series, horizon curves).
 //!
@@ -25,6 +27,7 @@ pub mod compare;
 mod error;
 pub mod fault_stage;
 pub mod horizon_noise;
+pub mod info;
 pub mod methods;
 pub mod pipeline;
 pub mod plot;

@@ -6,9 +6,10 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::bail;
-use mimu_core::calib::Welford;
-use mimu_io::{Calibration, Frame};
+use anyhow::Context;
+use mimu::calibrate::Section;
+use mimu::info::{InfoOptions, Summary, summarize};
+use mimu_io::Calibration;
 
 use super::calib_check;
 use super::log_input::{LogArgs, progress, report_stats, sections};
@@ -41,30 +42,6 @@ pub struct Args {
     /// Calibration whose biases are removed before integrating the sections.
     #[arg(long)]
     pub calib: Option<PathBuf>,
-}
-
-#[derive(Clone)]
-struct ImuStats {
-    gyro: [Welford<f64>; 3],
-    accel: [Welford<f64>; 3],
-    saturated: u64,
-    invalid: u64,
-    run: u64,
-    longest_run: u64,
-    stuck_runs: u64,
-    last: Option<[f64; 3]>,
-}
-
-struct SectionAcc {
-    name: String,
-    start: u64,
-    end: u64,
-    angle: Vec<[f64; 3]>,
-    sum: Vec<[f64; 3]>,
-    count: u64,
-    prev: Option<(f64, Vec<[f64; 3]>)>,
-    t_first: f64,
-    t_last: f64,
 }
 
 /// One input stream as the file has it: messages, span, intervals, gaps.
@@ -129,131 +106,33 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         None => vec![[0.0; 3]; n],
     };
-    let mut sections: Vec<SectionAcc> = match &args.sections {
+    let sections = match &args.sections {
         Some(path) => sections(path, &args.section_names)?
             .into_iter()
-            .map(|(name, start, end)| SectionAcc {
-                name,
-                start,
-                end,
-                angle: vec![[0.0; 3]; n],
-                sum: vec![[0.0; 3]; n],
-                count: 0,
-                prev: None,
-                t_first: 0.0,
-                t_last: 0.0,
-            })
+            .map(|(name, start, end)| Section { name, start, end })
             .collect(),
         None => Vec::new(),
     };
-    let empty = ImuStats {
-        gyro: [Welford::new(); 3],
-        accel: [Welford::new(); 3],
-        saturated: 0,
-        invalid: 0,
-        run: 0,
-        longest_run: 0,
-        stuck_runs: 0,
-        last: None,
+    let options = InfoOptions {
+        saturation_threshold: full_scale,
+        stuck_s: args.stuck_s,
+        sections,
+        bias,
     };
-    let mut imus = vec![empty; n];
-    let mut dt = Welford::<f64>::new();
-    let (mut dt_min, mut dt_max) = (f64::INFINITY, 0.0f64);
-    let mut frame = Frame::for_meta(&meta);
-    let mut t_first = None;
-    let mut t_prev = 0.0;
-    let mut frames: u64 = 0;
-    let mut dts_over: u64 = 0;
-    let nominal_period = meta.nominal_rate_hz.map(|r| 1.0 / r);
-    let stuck_samples = meta
-        .nominal_rate_hz
-        .map(|r| (args.stuck_s * r).ceil() as u64)
-        .unwrap_or(200);
     let bar = progress(reader.as_ref(), "info");
-    while reader.next_frame(&mut frame)? {
-        if let Some(_t0) = t_first {
-            let d = frame.t_s() - t_prev;
-            dt.push(d);
-            dt_min = dt_min.min(d);
-            dt_max = dt_max.max(d);
-            if let Some(p) = nominal_period
-                && d > 1.5 * p
-            {
-                dts_over += 1;
-            }
-        } else {
-            t_first = Some(frame.t_s());
-        }
-        t_prev = frame.t_s();
-        for (i, s) in imus.iter_mut().enumerate() {
-            if !frame.valid[i] {
-                s.invalid += 1;
-                s.last = None;
-                s.run = 0;
-                continue;
-            }
-            let g = frame.gyro[i];
-            for a in 0..3 {
-                s.gyro[a].push(g[a]);
-                if let Some(acc) = frame.accel.get(i) {
-                    s.accel[a].push(acc[a]);
-                }
-            }
-            if g.iter().any(|v| v.abs() >= full_scale) {
-                s.saturated += 1;
-            }
-            if s.last == Some(g) {
-                s.run += 1;
-                if s.run + 1 == stuck_samples {
-                    s.stuck_runs += 1;
-                }
-            } else {
-                s.run = 0;
-            }
-            s.longest_run = s.longest_run.max(s.run + 1);
-            s.last = Some(g);
-        }
-        for sec in sections.iter_mut() {
-            if frames < sec.start || frames >= sec.end {
-                continue;
-            }
-            if sec.count == 0 {
-                sec.t_first = frame.t_s();
-            }
-            sec.count += 1;
-            sec.t_last = frame.t_s();
-            let corrected: Vec<[f64; 3]> = (0..n)
-                .map(|i| {
-                    let g = frame.gyro[i];
-                    [g[0] - bias[i][0], g[1] - bias[i][1], g[2] - bias[i][2]]
-                })
-                .collect();
-            if let Some((tp, prev)) = &sec.prev {
-                let h = frame.t_s() - tp;
-                for i in 0..n {
-                    for a in 0..3 {
-                        // Trapezoidal rule.
-                        sec.angle[i][a] += 0.5 * h * (prev[i][a] + corrected[i][a]);
-                    }
-                }
-            }
-            for i in 0..n {
-                for a in 0..3 {
-                    sec.sum[i][a] += corrected[i][a];
-                }
-            }
-            sec.prev = Some((frame.t_s(), corrected));
-        }
-        frames += 1;
-        if frames.is_multiple_of(65_536) {
-            bar.set_position(reader.bytes_read());
-        }
-    }
+    let summary = summarize(reader.as_mut(), &options, &mut |b| bar.set_position(b));
     bar.finish_and_clear();
-    let Some(t0) = t_first else {
-        bail!("{}: no frames", args.log.display());
-    };
-    let duration = t_prev - t0;
+    let Summary {
+        frames,
+        duration_s: duration,
+        dt,
+        dt_min,
+        dt_max,
+        dts_over,
+        imus,
+        sections,
+    } = summary.with_context(|| args.log.display())?;
+    let nominal_period = meta.nominal_rate_hz.map(|r| 1.0 / r);
     // io errors (a closed pipe) are returned, not panicked on as println! does
     let mut out = std::io::stdout().lock();
     writeln!(out, "log: {}", args.log.display())?;
