@@ -3,6 +3,7 @@
 //! - [`allan_input`]: any log as named channels for the Allan analysis (stamped streams sample by
 //!   sample, gaps found while reading, the rate from integer stamps).
 //! - [`allan_report`]: the analysis of named channels and its JSON, table, Kalibr yaml.
+//! - [`calib_check`]: a calibration checked against the log it is applied to (rate, unit).
 //! - [`calibrate`]: bias and noise terms per IMU and axis from a static log, rotations from a
 //!   Kalibr chain.
 //! - [`methods`]: the calibration as per-sensor corrections, the Kalman baseline's tuning, and
@@ -14,6 +15,7 @@
 //! - [`horizon_noise`]: the fused noise statistics the horizon N is chosen from.
 //! - [`info`]: what a log holds, in one streaming pass (statistics, saturation, stuck runs,
 //!   intervals, integrated sections).
+//! - [`saturation`]: the clip level of the part (32767 LSB at its full scale).
 //! - [`reproduce`]: the paper's experiments, report and figures; [`plot`]: the figures (SVG or
 //!   PNG with an embedded font: Allan deviations, time series, horizon curves).
 //!
@@ -22,6 +24,7 @@
 //! deviations, eqs 23-26), [`io`] (every log format) and [`sim`] (the array simulator).
 pub mod allan_input;
 pub mod allan_report;
+pub mod calib_check;
 pub mod calibrate;
 pub mod compare;
 mod error;
@@ -32,6 +35,7 @@ pub mod methods;
 pub mod pipeline;
 pub mod plot;
 pub mod reproduce;
+pub mod saturation;
 pub mod truth;
 
 pub use error::{Error, Result};

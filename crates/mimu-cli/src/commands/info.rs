@@ -13,7 +13,7 @@ use mimu_io::Calibration;
 
 use super::calib_check;
 use super::log_input::{LogArgs, progress, report_stats, sections};
-use super::saturation;
+use mimu::saturation;
 
 /// Arguments of `mimu info`.
 #[derive(Debug, clap::Args)]

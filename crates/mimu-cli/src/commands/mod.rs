@@ -18,7 +18,6 @@ pub mod methods;
 pub mod paths;
 pub mod plot;
 pub mod reproduce;
-pub mod saturation;
 pub mod simulate;
 
 /// Dispatches a parsed command line to its command.

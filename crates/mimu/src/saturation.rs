@@ -9,7 +9,7 @@
 use std::io::Read;
 use std::path::Path;
 
-use anyhow::{Context, bail};
+use crate::error::{Error, Result, fail};
 use mimu_io::{Format, GyroUnit};
 
 /// Largest ADC word of a 16-bit gyro, LSB.
@@ -52,13 +52,11 @@ fn mpu9150_lsb_per_dps(full_scale_dps: f64) -> Option<f64> {
 }
 
 /// The full scale stated in a mimu binary log's header, deg/s.
-fn header_full_scale_dps(path: &Path) -> anyhow::Result<Option<f64>> {
+fn header_full_scale_dps(path: &Path) -> Result<Option<f64>> {
     let mut head = Vec::new();
     std::fs::File::open(path)
-        .with_context(|| path.display().to_string())?
-        .take(1 << 16)
-        .read_to_end(&mut head)
-        .with_context(|| path.display().to_string())?;
+        .and_then(|f| f.take(1 << 16).read_to_end(&mut head))
+        .map_err(|e| Error::Io(mimu_io::Error::io(path, e)))?;
     Ok(mimu_log::Header::decode(&head)
         .ok()
         .map(|(h, _)| f64::from(h.gyro_full_scale_dps)))
@@ -70,7 +68,7 @@ pub fn clip_level(
     lsb_per_dps: Option<f64>,
     format: Format,
     path: Option<&Path>,
-) -> anyhow::Result<ClipLevel> {
+) -> Result<ClipLevel> {
     let (fs, source) = match (full_scale_dps, format, path) {
         (Some(fs), _, _) => (fs, "--full-scale-dps"),
         (None, Format::MimuLog, Some(p)) => match header_full_scale_dps(p)? {
@@ -80,11 +78,11 @@ pub fn clip_level(
         _ => (DEFAULT_FULL_SCALE_DPS, "assumed"),
     };
     if !(fs.is_finite() && fs > 0.0) {
-        bail!("--full-scale-dps {fs} deg/s must be positive");
+        fail!("--full-scale-dps {fs} deg/s must be positive");
     }
     let lsb = match lsb_per_dps {
         Some(l) if l.is_finite() && l > 0.0 => l,
-        Some(l) => bail!("--lsb-per-dps {l} must be positive"),
+        Some(l) => fail!("--lsb-per-dps {l} must be positive"),
         None => mpu9150_lsb_per_dps(fs).unwrap_or((MAX_WORD_LSB + 1.0) / fs),
     };
     Ok(ClipLevel {
