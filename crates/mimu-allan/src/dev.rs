@@ -168,6 +168,31 @@ pub fn deviation_at(x: &[f64], tau0_s: f64, dev: Deviation, m: u64) -> (f64, u64
     (var.max(0.0).sqrt(), n)
 }
 
+/// TOTDEV at any averaging factor `1 <= m <= np - 1`: `(deviation, n = np - 2)`, the range
+/// allantools evaluates. [`Deviation::terms`] stops one short (m <= np - 2); at m = np - 1 the
+/// series reflected at both ends still supplies every term, so the sum is the same one.
+/// `(NaN, 0)` outside that range or for fewer than 3 points.
+///
+/// # Examples
+/// ```
+/// use mimu_allan::{deviation_at, dev::totdev_at_any, Deviation};
+/// let x: Vec<f64> = (0..50).map(|i| ((i * 7919) % 101) as f64).collect();
+/// assert_eq!(totdev_at_any(&x, 1.0, 10), deviation_at(&x, 1.0, Deviation::Totdev, 10));
+/// let (dev, n) = totdev_at_any(&x, 1.0, 49);
+/// assert!(dev > 0.0 && n == 48);
+/// assert_eq!(totdev_at_any(&x, 1.0, 50).1, 0);
+/// ```
+pub fn totdev_at_any(x: &[f64], tau0_s: f64, m: u64) -> (f64, u64) {
+    let np = x.len() as u64;
+    if np < 3 || m == 0 || m >= np {
+        return (f64::NAN, 0);
+    }
+    let n = np - 2;
+    let tau = m as f64 * tau0_s;
+    let var = total_sum(x, m as usize) / (2.0 * n as f64 * tau * tau);
+    (var.max(0.0).sqrt(), n)
+}
+
 /// [`deviation_at`] for many averaging factors at once; OADEV and OHDEV go through the
 /// cache-blocked [`overlapping_sums`], which is several times faster on long logs.
 ///
