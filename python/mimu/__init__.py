@@ -1,32 +1,54 @@
-"""mimu: arrays of MEMS IMUs.
+"""mimu: arrays of MEMS IMUs, from Python.
 
 - ``adev, oadev, mdev, tdev, hdev, ohdev, totdev``: drop-in replacements of allantools'
   functions (same signature, same ``(taus, devs, errs, ns)``), computed by mimu's Rust core;
 - ``allan``: the full analysis of ``mimu allan`` (confidence intervals, noise type, IEEE 952
   noise terms with intervals and units);
-- ``read_log``: any log ``mimu`` reads (CSV of any tool, EuRoC, ROS 1/2 bags, MCAP, mimu binary
-  log, OpenShoe packets) as numpy arrays;
-- ``Ufir``: the polynomial UFIR filter, offline and streaming;
+- ``read_log``: any log ``mimu`` reads (CSV of any tool, EuRoC, ROS 1/2 bags, MCAP, the mimu
+  binary log, OpenShoe packets) as numpy arrays;
+- ``Ufir``: the polynomial UFIR filter, offline (time-aligned) and streaming;
 - ``simulate``: the seeded simulator of gyro arrays.
+
+Every computation runs with the GIL released; contiguous float64 input is read in place.
 """
 from ._mimu import (
+    AllanResult,
+    Curve,
+    Log,
+    NoiseTerms,
+    Simulation,
+    Term,
+    Ufir,
     __version__,
     adev,
-    oadev,
-    mdev,
-    tdev,
+    allan,
     hdev,
+    mdev,
+    oadev,
     ohdev,
+    read_log,
+    simulate,
+    tdev,
     totdev,
 )
 
 __all__ = [
+    "AllanResult",
+    "Curve",
+    "Log",
+    "NoiseTerms",
+    "Simulation",
+    "Term",
+    "Ufir",
     "__version__",
     "adev",
-    "oadev",
-    "mdev",
-    "tdev",
+    "allan",
     "hdev",
+    "mdev",
+    "oadev",
     "ohdev",
+    "read_log",
+    "simulate",
+    "tdev",
     "totdev",
 ]
