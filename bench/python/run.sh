@@ -1,0 +1,10 @@
+#!/usr/bin/env bash
+# mimu.oadev against allantools.oadev in one Python process (bench/python/run.py): installs
+# ./python (release build) and allantools into target/pyvenv first.
+set -euo pipefail
+cd "$(dirname "$0")/../.."
+venv="$(pwd)/target/pyvenv"
+[ -x "$venv/bin/python" ] || python3 -m venv "$venv"
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check allantools numpy
+"$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./python
+cd target && "$venv/bin/python" ../bench/python/run.py
