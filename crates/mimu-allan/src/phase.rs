@@ -50,6 +50,38 @@ impl Phase {
         Ok(Phase { x: rate, rate_hz })
     }
 
+    /// [`Phase::from_rate`] into a buffer of the caller's (`out.len() == rate.len() + 1`): the same
+    /// phase values, written to memory the caller allocated (a numpy array, for instance), the
+    /// rate samples left as they are.
+    ///
+    /// # Examples
+    /// ```
+    /// use mimu_allan::Phase;
+    /// let mut x = [9.0; 4];
+    /// Phase::rate_into_phase(&[1.0, 3.0, 2.0], 2.0, &mut x).unwrap();
+    /// assert_eq!(x, [0.0, -0.5, 0.0, 0.0]);
+    /// ```
+    pub fn rate_into_phase(rate: &[f64], rate_hz: f64, out: &mut [f64]) -> Result<(), AllanError> {
+        check_rate(rate_hz)?;
+        if rate.is_empty() {
+            return Err(AllanError::TooShort {
+                points: 0,
+                needed: 2,
+            });
+        }
+        assert_eq!(
+            out.len(),
+            rate.len() + 1,
+            "out must hold rate.len() + 1 points"
+        );
+        let head = &rate[..BLOCK.min(rate.len())];
+        let reference = head.iter().sum::<f64>() / head.len() as f64;
+        let (x, last) = out.split_at_mut(rate.len());
+        x.copy_from_slice(rate);
+        last[0] = integrate(x, reference, 1.0 / rate_hz)?;
+        Ok(())
+    }
+
     /// Wraps phase samples.
     pub fn from_phase(phase: Vec<f64>, rate_hz: f64) -> Result<Phase, AllanError> {
         check_rate(rate_hz)?;
@@ -226,6 +258,23 @@ mod tests {
         // blocked and serial sums differ by rounding only (a serial sum's error grows with n)
         let span = x.iter().fold(0.0f64, |a, v| a.max(v.abs()));
         assert!(worst < 1e-12 * span, "worst {worst} of {span}");
+    }
+
+    #[test]
+    fn rate_into_phase_equals_from_rate() {
+        let n = 9 * BLOCK + 1234;
+        let y: Vec<f64> = (0..n)
+            .map(|i| 0.3 + ((i * 7919) % 1013) as f64 * 1e-3)
+            .collect();
+        let mut out = vec![0.0; n + 1];
+        Phase::rate_into_phase(&y, 50.0, &mut out).unwrap();
+        assert_eq!(out, Phase::from_rate(y.clone(), 50.0).unwrap().samples());
+        let mut bad = y;
+        bad[5000] = f64::NAN;
+        assert!(matches!(
+            Phase::rate_into_phase(&bad, 50.0, &mut out),
+            Err(AllanError::NotFinite { index: 5000, .. })
+        ));
     }
 
     #[test]
