@@ -18,7 +18,7 @@
 //! tau remains the error is a `ValueError` (allantools prints a warning and raises `UserWarning`).
 use mimu_allan::dev::{deviations_at, totdev_at_any};
 use mimu_allan::{AllanError, DataKind, Deviation, Phase};
-use numpy::PyArray1;
+use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
 use pyo3::types::{PyList, PyString};
 
@@ -242,24 +242,32 @@ fn run<'py>(
         })
         .into());
     }
-    let result = py.detach(|| -> Result<_, Error> {
-        // phase data is read in place; frequency data is integrated into a new array
-        let owned;
-        let x: &[f64] = match kind {
-            DataKind::Phase => {
+    // frequency data are integrated into a new numpy array (numpy's allocator gives large
+    // arrays huge pages: a fresh 70 MB buffer costs a fraction of what small pages cost)
+    let mut buffer = match kind {
+        DataKind::Rate => Some(PyArray1::<f64>::zeros(py, y.len() + 1, false).readwrite()),
+        DataKind::Phase => None,
+    };
+    let out_slice = match buffer.as_mut() {
+        Some(b) => Some(b.as_slice_mut().map_err(|e| Error::value(e.to_string()))?),
+        None => None,
+    };
+    let result = py.detach(move || -> Result<_, Error> {
+        // phase data are read in place
+        let x: &[f64] = match out_slice {
+            None => {
                 check_finite(y)?;
                 y
             }
-            DataKind::Rate => {
-                let mut v = Vec::with_capacity(y.len() + 1);
-                v.extend_from_slice(y);
-                owned = Phase::from_rate(v, rate)?;
-                owned.samples()
+            Some(out) => {
+                Phase::rate_into_phase(y, rate, out)?;
+                out
             }
         };
         let ms = averaging_factors(&req, x.len(), rate);
         Ok(compute(x, rate, dev, &ms))
     })?;
+    drop(buffer);
     if result.0.is_empty() {
         return Err(Error::value(format!(
             "{}: no tau can be computed ({} phase points at {rate} Hz; every tau needs 0 < m = round(tau * rate) < {} and at least 2 terms)",
