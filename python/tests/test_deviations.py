@@ -118,3 +118,28 @@ def test_help_explains_units():
     assert "Overlapping Allan deviation" in doc
     assert "seconds" in doc and "unit" in doc and "rate" in doc
     assert "data, rate=1.0, data_type=" in mimu.oadev.__text_signature__
+
+
+def test_gil_is_released_during_the_computation():
+    # a Python thread keeps running while mimu computes on another thread
+    import threading
+    y = np.random.default_rng(3).standard_normal(2_000_000)
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        start = len(ticks)
+        for _ in range(3):
+            mimu.oadev(y, rate=100.0, data_type="freq", taus="octave")
+            mimu.mdev(y, rate=100.0, data_type="freq", taus="decade")
+        progressed = len(ticks) - start
+    finally:
+        done.set()
+        t.join()
+    assert progressed > 1000, progressed
