@@ -348,18 +348,7 @@ impl GridReader {
 mod tests {
     use super::*;
 
-    struct VecStream(VecDeque<ImuSample>);
-    impl SampleStream for VecStream {
-        fn name(&self) -> &str {
-            "vec"
-        }
-        fn has_accel(&self) -> bool {
-            false
-        }
-        fn next_sample(&mut self) -> Result<Option<ImuSample>> {
-            Ok(self.0.pop_front())
-        }
-    }
+    use crate::per_imu::VecStream;
 
     fn stream(stamps_ms: &[i64], rate_of: impl Fn(i64) -> f64) -> Box<dyn SampleStream> {
         Box::new(VecStream(

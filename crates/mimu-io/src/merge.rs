@@ -316,18 +316,7 @@ pub fn align(
 mod tests {
     use super::*;
 
-    struct VecStream(VecDeque<ImuSample>);
-    impl SampleStream for VecStream {
-        fn name(&self) -> &str {
-            "vec"
-        }
-        fn has_accel(&self) -> bool {
-            false
-        }
-        fn next_sample(&mut self) -> Result<Option<ImuSample>> {
-            Ok(self.0.pop_front())
-        }
-    }
+    use crate::per_imu::VecStream;
 
     fn stream(stamps_ns: impl Iterator<Item = i64>, v: f64) -> Box<dyn SampleStream> {
         Box::new(VecStream(

@@ -151,3 +151,20 @@ impl SampleStream for PerImuCsv {
         self.reader.bytes_total()
     }
 }
+
+/// A stream of samples held in memory (for tests of the readers that join streams).
+#[cfg(test)]
+pub(crate) struct VecStream(pub std::collections::VecDeque<ImuSample>);
+
+#[cfg(test)]
+impl SampleStream for VecStream {
+    fn name(&self) -> &str {
+        "vec"
+    }
+    fn has_accel(&self) -> bool {
+        false
+    }
+    fn next_sample(&mut self) -> Result<Option<ImuSample>> {
+        Ok(self.0.pop_front())
+    }
+}
