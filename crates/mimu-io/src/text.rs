@@ -1,4 +1,5 @@
-//! Line-by-line reading of text logs with line numbers, and number parsing with typed errors.
+//! Line-by-line reading of text logs with line numbers, and `# key=value` settings lines
+//! (cells and numbers are parsed by [`crate::table`]).
 use std::fs::File;
 use std::path::{Path, PathBuf};
 
@@ -134,58 +135,6 @@ impl LineReader {
     pub fn error(&self, reason: Reason) -> Error {
         Error::content(&self.path, Location::Line(self.line_no), reason)
     }
-}
-
-/// Parses one CSV cell as a finite `f64`.
-///
-/// `column` is 1-based; `name` is the header's name of the column.
-pub fn parse_f64(cell: &[u8], column: usize, name: &str) -> std::result::Result<f64, Reason> {
-    let text = std::str::from_utf8(cell).unwrap_or("").trim();
-    match text.parse::<f64>() {
-        Ok(v) if v.is_finite() => Ok(v),
-        Ok(_) => Err(Reason::NotFinite {
-            column,
-            name: name.to_string(),
-            cell: text.to_string(),
-        }),
-        Err(_) => Err(Reason::NotANumber {
-            column,
-            name: name.to_string(),
-            cell: shorten(cell),
-        }),
-    }
-}
-
-/// Parses one CSV cell as an `i64` (nanosecond time stamps).
-pub fn parse_i64(cell: &[u8], column: usize, name: &str) -> std::result::Result<i64, Reason> {
-    let text = std::str::from_utf8(cell).unwrap_or("").trim();
-    text.parse::<i64>().map_err(|_| Reason::NotANumber {
-        column,
-        name: name.to_string(),
-        cell: shorten(cell),
-    })
-}
-
-fn shorten(cell: &[u8]) -> String {
-    let s = String::from_utf8_lossy(cell);
-    if s.chars().count() > 40 {
-        let cut: String = s.chars().take(40).collect();
-        format!("{cut}...")
-    } else {
-        s.into_owned()
-    }
-}
-
-/// Splits a line at commas into `cells` (reused), trimming nothing.
-pub fn split_cells<'a>(line: &'a [u8], cells: &mut Vec<&'a [u8]>) {
-    cells.clear();
-    cells.extend(line.split(|&b| b == b','));
-}
-
-/// Whether a line is blank or a `#` comment.
-pub fn is_comment_or_blank(line: &[u8]) -> bool {
-    let trimmed = line.trim_ascii_start();
-    trimmed.is_empty() || trimmed[0] == b'#'
 }
 
 /// Parses a `# key=value` comment line into its key and value.
