@@ -1,5 +1,6 @@
 //! mimu as a library: the procedures the `mimu` command runs, for programs and bindings.
 //!
+//! - [`allan_channels`]: the channels `mimu allan` analyses, picked and with their units.
 //! - [`allan_input`]: any log as named channels for the Allan analysis (stamped streams sample by
 //!   sample, gaps found while reading, the rate from integer stamps).
 //! - [`allan_report`]: the analysis of named channels and its JSON, table, Kalibr yaml.
@@ -12,7 +13,8 @@
 //!   built once from a calibration and run frame by frame ([`fault_stage`]: the fault layer).
 //! - [`compare`]: every method scored on the same log (ARW, bias instability, std, RMS error,
 //!   lag, CPU), against a [`truth`] read by column names with its time base aligned.
-//! - [`horizon_noise`]: the fused noise statistics the horizon N is chosen from.
+//! - [`horizon`]: the table of UFIR horizons and the three rules that choose N;
+//!   [`horizon_noise`]: the fused noise statistics they use.
 //! - [`info`]: what a log holds, in one streaming pass (statistics, saturation, stuck runs,
 //!   intervals, integrated sections).
 //! - [`saturation`]: the clip level of the part (32767 LSB at its full scale).
@@ -22,6 +24,7 @@
 //! The numerics live in the sub-crates it re-exports: [`core`] (`no_std` estimation: MMSE
 //! fuser eqs 8-10, iterative UFIR eqs 18-21, Kalman, fault detection), [`allan`] (Allan-family
 //! deviations, eqs 23-26), [`io`] (every log format) and [`sim`] (the array simulator).
+pub mod allan_channels;
 pub mod allan_input;
 pub mod allan_report;
 pub mod calib_check;
@@ -29,6 +32,7 @@ pub mod calibrate;
 pub mod compare;
 mod error;
 pub mod fault_stage;
+pub mod horizon;
 pub mod horizon_noise;
 pub mod info;
 pub mod methods;

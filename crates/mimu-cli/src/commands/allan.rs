@@ -1,0 +1,207 @@
+//! `mimu allan`: Allan-family deviations with confidence intervals and the IEEE 952 noise terms
+//! of every channel of a log, as a table, JSON, a root Allan variance plot and a Kalibr imu.yaml.
+//! A thin layer over `mimu_allan`.
+use std::io::Write as _;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context, bail};
+use mimu::allan_report::{
+    Settings, analyze, file_name, kalibr_yaml, oadev_series, table_text, to_json,
+};
+use mimu::plot::allan::plot_allan;
+use mimu_allan::{DataKind, Deviation, Options, TauGrid};
+
+use super::paths::{Named, check_outputs, some};
+
+use mimu::allan_channels::{self, ChannelRequest, UnitMap};
+use mimu::allan_input::OnGap;
+
+/// Arguments of `mimu allan`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// Plain text with one number per line (needs --rate), or a CSV with a header: column `t`
+    /// (seconds) gives the rate, every other column is a channel (`gx[deg/s]` names its unit).
+    /// Logs with nanosecond stamps (ROS-style `t,gx,..` or EuRoC per-IMU CSV; ROS 2 MCAP, ROS 2
+    /// bag directory or .db3, ROS 1 bag: one stream per IMU topic) are read sample by sample,
+    /// each stream at the mean rate of its stamps; the mimu binary log and OpenShoe packets
+    /// through mimu-io. One channel per axis.
+    pub input: PathBuf,
+    /// The IMU topics of a ROS log (MCAP, ROS 2 or ROS 1 bag) to analyse, in this order; repeat
+    /// it or give a comma list [default: every sensor_msgs/Imu topic].
+    #[arg(long = "topic", value_name = "TOPIC", value_delimiter = ',')]
+    pub topic: Vec<String>,
+    /// What the samples are: `rate` (angular rate, fractional frequency; `freq` is the same)
+    /// or `phase` (angle, time error).
+    #[arg(long, default_value = "rate", value_parser = parse_kind)]
+    pub data: DataKind,
+    /// Sample rate, Hz (required for plain text; checked against a `t` column).
+    #[arg(long)]
+    pub rate: Option<f64>,
+    /// Tau grid: octave, decade, all (m = 1..N/2, O(N^2): short logs), per-decade:K, or seconds t1,t2,...;
+    /// tau is rounded to m = round(tau * rate) and the m used is reported.
+    #[arg(long, default_value = "per-decade:20", value_parser = parse_taus)]
+    pub taus: TauGrid,
+    /// Deviations, comma-separated: oadev, adev, mdev, hdev, ohdev, tdev, totdev.
+    #[arg(long, default_value = "oadev", value_parser = parse_devs)]
+    pub dev: DevList,
+    /// Confidence level of the bounds.
+    #[arg(long, default_value_t = mimu_allan::DEFAULT_CONFIDENCE)]
+    pub ci: f64,
+    /// Channels to analyse, comma-separated column names, in that order [default: every column
+    /// but `t` and sample counters].
+    #[arg(long, value_name = "NAMES", value_delimiter = ',')]
+    pub columns: Option<Vec<String>>,
+    /// Unit of the samples when the header does not state it (rate data: deg/s, rad/s, m/s^2,
+    /// g; phase data: deg, rad) [default: deg/s for rate, deg for phase]. Either one unit for
+    /// every channel, or NAME=UNIT pairs, comma-separated, where NAME may end in `*` to match a
+    /// prefix: `gyr_*=deg/s,acc_*=m/s^2`.
+    #[arg(long)]
+    pub unit: Option<UnitMap>,
+    /// A gap in a log with time stamps (ROS-style or EuRoC CSV: an interval over 2.5 median
+    /// intervals): `error`, or analyse the `longest` stretch without one.
+    #[arg(long, value_parser = parse_on_gap, default_value = "error")]
+    pub on_gap: OnGap,
+    /// Unit of a CSV's time column (s, ms, us, ns), overriding the header. Without it the unit
+    /// is the header's (`t [ns]`, `t_ns`, `(s)`, a units row), else decided from the values of
+    /// the column: a fraction means s, whole numbers above 1e15 ns.
+    #[arg(long, value_name = "UNIT")]
+    pub time_unit: Option<mimu_io::table::units::TimeUnit>,
+    /// Write the results as JSON to PATH (`-` for stdout, which then replaces the table).
+    #[arg(long, value_name = "PATH")]
+    pub json: Option<PathBuf>,
+    /// Write the root Allan variance plot (OADEV of every channel), .svg or .png.
+    #[arg(long, value_name = "PATH")]
+    pub plot: Option<PathBuf>,
+    /// Write a Kalibr imu.yaml (noise densities and random walks in Kalibr's units).
+    #[arg(long, value_name = "PATH")]
+    pub kalibr: Option<PathBuf>,
+}
+
+/// The deviations asked for, in order.
+#[derive(Debug, Clone)]
+pub struct DevList(pub Vec<Deviation>);
+
+fn parse_on_gap(s: &str) -> Result<OnGap, String> {
+    match s {
+        "error" => Ok(OnGap::Error),
+        "longest" => Ok(OnGap::Longest),
+        other => Err(format!("`{other}` is not error or longest")),
+    }
+}
+
+fn parse_kind(s: &str) -> Result<DataKind, String> {
+    match s.trim().to_ascii_lowercase().as_str() {
+        "rate" | "freq" | "frequency" => Ok(DataKind::Rate),
+        "phase" | "angle" => Ok(DataKind::Phase),
+        other => Err(format!("'{other}' is not rate, freq or phase")),
+    }
+}
+
+fn parse_taus(s: &str) -> Result<TauGrid, String> {
+    TauGrid::parse(s).ok_or_else(|| {
+        format!(
+            "'{s}' is not octave, decade, all, per-decade:K or a list of positive taus in seconds"
+        )
+    })
+}
+
+fn parse_devs(s: &str) -> Result<DevList, String> {
+    let mut v = Vec::new();
+    for name in s.split(',') {
+        let d = Deviation::from_name(name).ok_or_else(|| {
+            format!(
+                "'{}' is not one of oadev, adev, mdev, hdev, ohdev, tdev, totdev",
+                name.trim()
+            )
+        })?;
+        if !v.contains(&d) {
+            v.push(d);
+        }
+    }
+    Ok(DevList(v))
+}
+
+/// Runs `mimu allan`.
+pub fn run(args: Args) -> anyhow::Result<ExitCode> {
+    let outputs: Vec<Named> = [
+        some("--json", &args.json),
+        some("--plot", &args.plot),
+        some("--kalibr", &args.kalibr),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
+    check_outputs(&[Named::new("INPUT", &args.input)], &outputs)?;
+    if !(args.ci > 0.0 && args.ci < 1.0) {
+        bail!("--ci {} must be between 0 and 1", args.ci);
+    }
+    if let Some(r) = args.rate
+        && !(r.is_finite() && r > 0.0)
+    {
+        bail!("--rate {r} Hz must be a positive number");
+    }
+    let opts = Options {
+        deviations: args.dev.0.clone(),
+        taus: args.taus.clone(),
+        confidence: args.ci,
+    };
+    let loaded = allan_channels::load(&ChannelRequest {
+        input: args.input.clone(),
+        topics: args.topic.clone(),
+        data: args.data,
+        rate_hz: args.rate,
+        columns: args.columns.clone(),
+        unit: args.unit.clone(),
+        on_gap: args.on_gap,
+        time_unit: args.time_unit,
+    })?;
+    for note in loaded.notes.iter().chain(
+        allan_channels::all_taus_cost_note(
+            &loaded.channels,
+            args.data,
+            &args.taus,
+            opts.deviations.len(),
+        )
+        .iter(),
+    ) {
+        eprintln!("note: {note}");
+    }
+    let results = analyze(loaded.channels, args.data, &opts)
+        .with_context(|| args.input.display().to_string())?;
+    let settings = Settings {
+        input: args.input.display().to_string(),
+        data: args.data,
+        taus: args.taus.clone(),
+        ci: args.ci,
+    };
+    let json_to_stdout = args.json.as_deref().is_some_and(|p| p == Path::new("-"));
+    if let Some(path) = &args.json {
+        let doc = to_json(&results, &settings);
+        let text = serde_json::to_string_pretty(&doc)?;
+        if json_to_stdout {
+            let mut out = std::io::stdout().lock();
+            writeln!(out, "{text}")?;
+        } else {
+            std::fs::write(path, text + "\n")
+                .with_context(|| format!("writing {}", path.display()))?;
+        }
+    }
+    if !json_to_stdout {
+        let mut out = std::io::stdout().lock();
+        out.write_all(table_text(&results, &settings).as_bytes())?;
+    }
+    if let Some(path) = &args.plot {
+        let series = oadev_series(&results);
+        if series.is_empty() {
+            bail!("--plot draws OADEV: add oadev to --dev");
+        }
+        let title = format!("Root Allan variance (OADEV), {}", file_name(&args.input));
+        plot_allan(path, &title, args.ci, &series)?;
+    }
+    if let Some(path) = &args.kalibr {
+        let text = kalibr_yaml(&results, loaded.first_rate_hz, &args.input)?;
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    }
+    Ok(ExitCode::SUCCESS)
+}
