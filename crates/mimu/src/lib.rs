@@ -17,6 +17,7 @@
 //!   [`horizon_noise`]: the fused noise statistics they use.
 //! - [`info`]: what a log holds, in one streaming pass (statistics, saturation, stuck runs,
 //!   intervals, integrated sections).
+//! - [`simulate`]: a seeded array simulation written as a log and its truth.
 //! - [`saturation`]: the clip level of the part (32767 LSB at its full scale).
 //! - [`reproduce`]: the paper's experiments, report and figures; [`plot`]: the figures (SVG or
 //!   PNG with an embedded font: Allan deviations, time series, horizon curves).
@@ -40,6 +41,7 @@ pub mod pipeline;
 pub mod plot;
 pub mod reproduce;
 pub mod saturation;
+pub mod simulate;
 pub mod truth;
 
 pub use error::{Error, Result};

@@ -1,19 +1,18 @@
 //! `mimu simulate`: a seeded simulation of a gyro array, written as a mimu array CSV or a mimu
-//! binary log, with the true body rate in a CSV beside it. Thin over `mimu-sim`.
-use std::fs::File;
+//! binary log, with the true body rate in a CSV beside it. Thin over `mimu::simulate`.
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use anyhow::{Context, bail};
-use mimu_sim::output::{ArrayCsvWriter, TruthCsvWriter};
-use mimu_sim::{ArrayConfig, ArraySimulator, Block, ProfileSpec};
+use anyhow::bail;
+use mimu::simulate::{Format, SimulateRequest, config, default_truth_path, simulate};
+use mimu_sim::ProfileSpec;
 
 use super::paths::{Named, check_outputs, some};
 
 /// Output format of `mimu simulate`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
-pub enum Format {
+pub enum FormatArg {
     /// mimu array CSV (`t,imu0.gx,...`, deg/s).
     Csv,
     /// mimu binary log (`docs/log-format.md`), raw ADC counts.
@@ -46,7 +45,7 @@ pub struct Args {
     pub output: Option<PathBuf>,
     /// Output format (default: from the extension of -o).
     #[arg(long, value_enum)]
-    pub format: Option<Format>,
+    pub format: Option<FormatArg>,
     /// Truth CSV (`t,gx,gy,gz`, deg/s, body frame); default: beside the log, `NAME.truth.csv`.
     #[arg(long)]
     pub truth: Option<PathBuf>,
@@ -61,39 +60,11 @@ pub struct Args {
     pub dump_config: bool,
 }
 
-/// The array configuration chosen by `--config` / `--preset` (default: the paper's array), with
-/// `--rate` applied.
-pub fn load_config(
-    config: Option<&Path>,
-    preset: Option<&str>,
-    rate_hz: Option<f64>,
-) -> anyhow::Result<ArrayConfig> {
-    let mut cfg = match (config, preset) {
-        (Some(path), _) => ArrayConfig::from_toml_file(path)?,
-        (None, Some(name)) => ArrayConfig::preset(name)?,
-        (None, None) => ArrayConfig::paper(),
-    };
-    if let Some(r) = rate_hz {
-        cfg.rate_hz = r;
-        cfg.validate().context("--rate")?;
-    }
-    Ok(cfg)
-}
-
-/// `LOG.truth.csv` beside `LOG` (the log's extension replaced).
-pub fn default_truth_path(log: &Path) -> PathBuf {
-    let stem = log
-        .file_stem()
-        .map(|s| s.to_string_lossy().into_owned())
-        .unwrap_or_else(|| "sim".into());
-    log.with_file_name(format!("{stem}.truth.csv"))
-}
-
-fn progress(total: u64) -> Option<indicatif::ProgressBar> {
+fn progress() -> Option<indicatif::ProgressBar> {
     if !std::io::stderr().is_terminal() {
         return None;
     }
-    let pb = indicatif::ProgressBar::new(total);
+    let pb = indicatif::ProgressBar::new(0);
     pb.set_style(
         indicatif::ProgressStyle::with_template(
             "simulating {bar:40} {pos}/{len} frames ({eta} left)",
@@ -103,13 +74,9 @@ fn progress(total: u64) -> Option<indicatif::ProgressBar> {
     Some(pb)
 }
 
-fn create(path: &Path) -> anyhow::Result<File> {
-    File::create(path).with_context(|| format!("cannot create {}", path.display()))
-}
-
 /// Runs `mimu simulate`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let cfg = load_config(args.config.as_deref(), args.preset.as_deref(), args.rate)?;
+    let cfg = config(args.config.as_deref(), args.preset.as_deref(), args.rate)?;
     if args.dump_config {
         std::io::stdout()
             .lock()
@@ -120,17 +87,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         bail!("--duration and -o are required");
     };
     let profile: ProfileSpec = args.profile.parse()?;
-    let format = args.format.unwrap_or_else(|| {
-        if output
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("csv"))
-        {
-            Format::Csv
-        } else {
-            Format::Log
-        }
-    });
-    let truth_path = args
+    let format = match args.format {
+        Some(FormatArg::Csv) => Format::Csv,
+        Some(FormatArg::Log) => Format::Log,
+        None => Format::from_extension(output),
+    };
+    let truth = args
         .truth
         .clone()
         .unwrap_or_else(|| default_truth_path(output));
@@ -144,14 +106,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     .collect();
     check_outputs(
         &inputs,
-        &[Named::new("-o", output), Named::new("--truth", &truth_path)],
+        &[Named::new("-o", output), Named::new("--truth", &truth)],
     )?;
-    let threads = args
-        .threads
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-        .max(1);
-    let mut sim = ArraySimulator::new(&cfg, &profile, duration_s, args.seed)?;
-    let n = sim.imu_count();
     let origin = match (&args.config, &args.preset) {
         (Some(p), _) => format!("config={}", p.display()),
         (None, Some(p)) => format!("preset={p}"),
@@ -161,138 +117,45 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "mimu simulate {origin} profile={} duration_s={duration_s} rate_hz={} seed={}",
         args.profile, cfg.rate_hz, args.seed
     );
-    let mut truth = TruthCsvWriter::new(create(&truth_path)?, &[&note], args.decimals)?;
-    let pb = progress(sim.frame_count());
-    let mut block = Block::default();
-    let mut frames = 0u64;
-    match format {
-        Format::Csv => {
-            let mut w = ArrayCsvWriter::new(create(output)?, n, &[&note], args.decimals)?;
-            while sim.fill_block(&mut block, 8192, threads)? > 0 {
-                w.write_block(&block)
-                    .with_context(|| format!("writing {}", output.display()))?;
-                truth
-                    .write_block(&block)
-                    .with_context(|| format!("writing {}", truth_path.display()))?;
-                frames += block.len() as u64;
-                if let Some(pb) = &pb {
-                    pb.set_position(frames);
-                }
-            }
-            w.finish()
-                .with_context(|| format!("writing {}", output.display()))?;
+    let (rate_hz, range_dps) = (cfg.rate_hz, cfg.digitizer.range_dps);
+    let req = SimulateRequest {
+        config: cfg,
+        profile,
+        duration_s,
+        seed: args.seed,
+        output: output.clone(),
+        format,
+        truth,
+        decimals: args.decimals,
+        threads: args
+            .threads
+            .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+            .max(1),
+        note,
+    };
+    let pb = progress();
+    let done = simulate(&req, &mut |frames, total| {
+        if let Some(pb) = &pb {
+            pb.set_length(total);
+            pb.set_position(frames);
         }
-        Format::Log => {
-            frames = write_binary_log(
-                &cfg,
-                &mut sim,
-                &mut truth,
-                output,
-                &note,
-                threads,
-                pb.as_ref(),
-            )?;
-        }
-    }
-    truth
-        .finish()
-        .with_context(|| format!("writing {}", truth_path.display()))?;
+    })?;
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
-    let saturated: u64 = (0..n).map(|i| sim.saturated_samples(i)).sum();
     eprintln!(
-        "wrote {} ({frames} frames x {n} IMUs, {:.1} s at {} Hz, gyro in deg/s) and truth {}",
+        "wrote {} ({} frames x {} IMUs, {:.1} s at {rate_hz} Hz, gyro in deg/s) and truth {}",
         output.display(),
-        frames as f64 / cfg.rate_hz,
-        cfg.rate_hz,
-        truth_path.display()
+        done.frames,
+        done.imus,
+        done.frames as f64 / rate_hz,
+        req.truth.display()
     );
-    if saturated > 0 {
+    if done.saturated > 0 {
         eprintln!(
-            "warning: {saturated} sensor samples saturated at +-{} deg/s",
-            cfg.digitizer.range_dps
+            "warning: {} sensor samples saturated at +-{range_dps} deg/s",
+            done.saturated
         );
     }
     Ok(ExitCode::SUCCESS)
-}
-
-/// A std writer as a `mimu_log` sink.
-struct IoSink<W: Write>(std::io::BufWriter<W>);
-
-impl<W: Write> mimu_log::Sink for IoSink<W> {
-    type Error = std::io::Error;
-    fn write_all(&mut self, bytes: &[u8]) -> Result<(), std::io::Error> {
-        self.0.write_all(bytes)
-    }
-}
-
-fn write_binary_log(
-    cfg: &ArrayConfig,
-    sim: &mut ArraySimulator,
-    truth: &mut TruthCsvWriter<File>,
-    output: &Path,
-    note: &str,
-    threads: usize,
-    pb: Option<&indicatif::ProgressBar>,
-) -> anyhow::Result<u64> {
-    let d = cfg.digitizer;
-    let fs_dps = d.range_dps as u16;
-    let lsb = mimu_log::gyro_lsb_per_dps(fs_dps).map(f64::from);
-    if f64::from(fs_dps) != d.range_dps
-        || lsb.is_none_or(|l| (l - d.lsb_per_dps).abs() > 1e-4)
-        || d.adc_bits != 16
-    {
-        bail!(
-            "the binary log stores MPU9150 ADC counts: the digitizer must be 250/500/1000/2000 deg/s at \
-             131/65.5/32.8/16.4 LSB per deg/s with 16 bits (got {} deg/s, {} LSB per deg/s, {} bits); use a .csv output",
-            d.range_dps,
-            d.lsb_per_dps,
-            d.adc_bits
-        );
-    }
-    let rate_mhz = (cfg.rate_hz * 1000.0).round();
-    if rate_mhz < 1.0 || rate_mhz > f64::from(u32::MAX) {
-        bail!("rate {} Hz does not fit the log header", cfg.rate_hz);
-    }
-    let n = sim.imu_count();
-    if n > mimu_log::MAX_SENSORS {
-        bail!(
-            "the binary log holds at most {} sensors, the array has {n}",
-            mimu_log::MAX_SENSORS
-        );
-    }
-    let header = mimu_log::Header::new(n as u8, rate_mhz as u32, fs_dps, 4, 0xFF, b"mimu-sim");
-    let note = format!("{note}; accelerometers not simulated (zero)");
-    let ext = [mimu_log::Extension {
-        kind: mimu_log::EXTENSION_NOTE,
-        payload: note.as_bytes(),
-    }];
-    let sink = IoSink(std::io::BufWriter::with_capacity(1 << 16, create(output)?));
-    let mut w = mimu_log::LogWriter::new(sink, &header, &ext)
-        .map_err(|e| anyhow::anyhow!("{}: {e:?}", output.display()))?;
-    let mut block = Block::default();
-    let mut samples = vec![mimu_log::SensorSample::default(); n];
-    let mut frames = 0u64;
-    while sim.fill_block(&mut block, 8192, threads)? > 0 {
-        for f in 0..block.len() {
-            for (i, s) in samples.iter_mut().enumerate() {
-                // The digitiser already quantized to these counts; this only recovers the integer.
-                s.gyro = block.gyro(f, i).map(|v| (v * d.lsb_per_dps).round() as i16);
-            }
-            let index = block.first_index + f as u64;
-            let t_us = (index as f64 * 1e6 / cfg.rate_hz).round() as u64;
-            w.write_record(index as u32, t_us, &samples)
-                .map_err(|e| anyhow::anyhow!("writing {}: {e:?}", output.display()))?;
-        }
-        truth.write_block(&block)?;
-        frames += block.len() as u64;
-        if let Some(pb) = pb {
-            pb.set_position(frames);
-        }
-    }
-    let IoSink(mut buf) = w.into_inner();
-    buf.flush()
-        .with_context(|| format!("writing {}", output.display()))?;
-    Ok(frames)
 }
