@@ -40,9 +40,17 @@ impl LogRate {
     }
 }
 
-/// The rate of a log: its nominal one, else the mean rate of its first frames, read from
-/// `reader` (a fresh reader of the log: the frames it reads are used up).
-pub fn log_rate(reader: &mut dyn FrameReader) -> Result<Option<LogRate>> {
+/// The rate of a log: `nominal_hz` (the rate its metadata states), else the mean rate of its
+/// first frames, read from a reader that `open` opens only then (the frames it reads are used
+/// up).
+pub fn log_rate(
+    nominal_hz: Option<f64>,
+    open: impl FnOnce() -> Result<Box<dyn FrameReader>>,
+) -> Result<Option<LogRate>> {
+    if let Some(r) = nominal_hz {
+        return Ok(Some(LogRate::Nominal(r)));
+    }
+    let mut reader = open()?;
     if let Some(r) = reader.meta().nominal_rate_hz {
         return Ok(Some(LogRate::Nominal(r)));
     }

@@ -9,6 +9,7 @@
 //!   Kalibr chain.
 //! - [`methods`]: the calibration as per-sensor corrections, the Kalman baseline's tuning, and
 //!   every fusion method over a log in memory.
+//! - [`paths`]: no output of a run is one of its inputs (by file identity, not spelling).
 //! - [`pipeline`]: bias, rotation, layer 1 (MMSE or fault-tolerant), layer 2 (UFIR), Kalman,
 //!   built once from a calibration and run frame by frame ([`fault_stage`]: the fault layer).
 //! - [`compare`]: every method scored on the same log (ARW, bias instability, std, RMS error,
@@ -37,6 +38,7 @@ pub mod horizon;
 pub mod horizon_noise;
 pub mod info;
 pub mod methods;
+pub mod paths;
 pub mod pipeline;
 pub mod plot;
 pub mod reproduce;

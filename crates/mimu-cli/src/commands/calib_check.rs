@@ -6,13 +6,13 @@ use mimu_io::{Calibration, GyroUnit};
 
 use super::log_input::LogArgs;
 
-/// The log's rate (see [`mimu::calib_check::log_rate`]; the log is opened once more when it
+/// The log's rate ([`mimu::calib_check::log_rate`]: the log is opened once more only when it
 /// states no rate).
 pub fn log_rate(log: &LogArgs, nominal_hz: Option<f64>) -> anyhow::Result<Option<LogRate>> {
-    if let Some(r) = nominal_hz {
-        return Ok(Some(LogRate::Nominal(r)));
-    }
-    Ok(mimu::calib_check::log_rate(log.open()?.as_mut())?)
+    let (paths, options) = (log.paths()?, log.options()?);
+    Ok(mimu::calib_check::log_rate(nominal_hz, || {
+        Ok(mimu_io::open_log(&paths, &options)?)
+    })?)
 }
 
 /// [`mimu::calib_check::check`], the unit note on stderr.

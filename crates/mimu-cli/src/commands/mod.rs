@@ -15,7 +15,7 @@ pub mod horizon;
 pub mod info;
 pub mod log_input;
 pub mod methods;
-pub mod paths;
+pub use mimu::paths;
 pub mod plot;
 pub mod reproduce;
 pub mod simulate;

@@ -1,5 +1,5 @@
-//! Nothing a command reads is overwritten by what it writes: every command that writes files
-//! calls [`check_outputs`] with all its inputs and outputs first, before it opens or creates
+//! Nothing a command reads is overwritten by what it writes: every `mimu` command that writes
+//! files calls [`check_outputs`] with all its inputs and outputs first, before it opens or creates
 //! anything.
 //!
 //! Files are compared by identity, not by spelling: `./x.csv`, `/abs/x.csv`, a symlink and a
@@ -9,7 +9,7 @@
 //! refused too. `-` (stdout or stdin) is never a file.
 use std::path::{Path, PathBuf};
 
-use anyhow::bail;
+use crate::error::{Result, fail};
 
 /// A file a command reads or writes, with the option that named it (for the message).
 #[derive(Debug, Clone, Copy)]
@@ -98,7 +98,7 @@ fn output_identity(path: &Path) -> Option<Identity> {
 ///
 /// Call it at the top of a command's `run`, before anything is opened or created. The error is
 /// one line naming both paths and the options that gave them.
-pub fn check_outputs(inputs: &[Named], outputs: &[Named]) -> anyhow::Result<()> {
+pub fn check_outputs(inputs: &[Named], outputs: &[Named]) -> Result<()> {
     let inputs: Vec<(Named, Identity)> = inputs
         .iter()
         .filter(|n| !is_stdio(n.path))
@@ -111,7 +111,7 @@ pub fn check_outputs(inputs: &[Named], outputs: &[Named]) -> anyhow::Result<()> 
             continue;
         };
         if let Some((input, _)) = inputs.iter().find(|(_, i)| *i == id) {
-            bail!(
+            fail!(
                 "{} {} is the input {} {} (the same file): refusing to overwrite an input",
                 out.what,
                 out.path.display(),
@@ -120,7 +120,7 @@ pub fn check_outputs(inputs: &[Named], outputs: &[Named]) -> anyhow::Result<()> 
             );
         }
         if let Some((other, _)) = seen.iter().find(|(_, i)| *i == id) {
-            bail!(
+            fail!(
                 "{} {} and {} {} are the same file: give each output its own file",
                 other.what,
                 other.path.display(),
