@@ -69,43 +69,33 @@ fn print_stream(
     )
 }
 
+/// The calibration's biases in the log's unit (zeros without `--calib`), checked against the log.
+fn biases(args: &Args, meta: &mimu_io::LogMeta) -> anyhow::Result<Vec<[f64; 3]>> {
+    let n = meta.imu_count;
+    let Some(path) = &args.calib else {
+        return Ok(vec![[0.0; 3]; n]);
+    };
+    let c = Calibration::read(path)?;
+    let rate = calib_check::log_rate(&args.log, meta.nominal_rate_hz)?;
+    calib_check::check(&c, path, &args.log.display(), rate, meta.gyro_unit)?;
+    mimu::methods::check_imu_count(&c, path, n)?;
+    let f = c.gyro_unit.factor_to(meta.gyro_unit);
+    Ok(c.imu
+        .iter()
+        .map(|i| [i.bias[0] * f, i.bias[1] * f, i.bias[2] * f])
+        .collect())
+}
+
 /// Runs `mimu info`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut reader = args.log.open()?;
     let meta = reader.meta().clone();
-    let n = meta.imu_count;
-    let unit = meta.gyro_unit;
     let clip = saturation::clip_level(
         args.full_scale_dps,
         args.lsb_per_dps,
         meta.format,
         args.log.log.as_deref(),
     )?;
-    let full_scale = clip.threshold(unit);
-    let bias: Vec<[f64; 3]> = match &args.calib {
-        Some(path) => {
-            let c = Calibration::read(path)?;
-            let rate = calib_check::log_rate(&args.log, meta.nominal_rate_hz)?;
-            calib_check::check(&c, path, &args.log.display(), rate, unit)?;
-            if c.imu.len() != n {
-                return Err(mimu_io::Error::content(
-                    path,
-                    mimu_io::Location::File,
-                    mimu_io::Reason::ImuCountMismatch {
-                        log: n,
-                        calibration: c.imu.len(),
-                    },
-                )
-                .into());
-            }
-            let f = c.gyro_unit.factor_to(unit);
-            c.imu
-                .iter()
-                .map(|i| [i.bias[0] * f, i.bias[1] * f, i.bias[2] * f])
-                .collect()
-        }
-        None => vec![[0.0; 3]; n],
-    };
     let sections = match &args.sections {
         Some(path) => sections(path, &args.section_names)?
             .into_iter()
@@ -114,27 +104,34 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         None => Vec::new(),
     };
     let options = InfoOptions {
-        saturation_threshold: full_scale,
+        saturation_threshold: clip.threshold(meta.gyro_unit),
         stuck_s: args.stuck_s,
         sections,
-        bias,
+        bias: biases(&args, &meta)?,
     };
     let bar = progress(reader.as_ref(), "info");
     let summary = summarize(reader.as_mut(), &options, &mut |b| bar.set_position(b));
     bar.finish_and_clear();
-    let Summary {
-        frames,
-        duration_s: duration,
-        dt,
-        dt_min,
-        dt_max,
-        dts_over,
-        imus,
-        sections,
-    } = summary.with_context(|| args.log.display())?;
-    let nominal_period = meta.nominal_rate_hz.map(|r| 1.0 / r);
+    let summary = summary.with_context(|| args.log.display())?;
     // io errors (a closed pipe) are returned, not panicked on as println! does
     let mut out = std::io::stdout().lock();
+    print_log(&mut out, &args, &meta, &reader.stats(), &summary)?;
+    print_imus(&mut out, &args, &meta, &summary, &clip)?;
+    print_sections(&mut out, &args, &meta, &summary)?;
+    report_stats(&reader.stats());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The log as a whole: format, time base, streams, IMUs, channels, rate and intervals.
+fn print_log(
+    out: &mut impl Write,
+    args: &Args,
+    meta: &mimu_io::LogMeta,
+    stats: &mimu_io::ReadStats,
+    summary: &Summary,
+) -> std::io::Result<()> {
+    let (n, unit) = (meta.imu_count, meta.gyro_unit);
+    let (frames, duration) = (summary.frames, summary.duration_s);
     writeln!(out, "log: {}", args.log.display())?;
     writeln!(out, "format: {}", meta.format)?;
     if let Some(t) = &meta.time_note {
@@ -143,9 +140,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     for note in &meta.notes {
         writeln!(out, "note: {note}")?;
     }
-    let stats = reader.stats();
     for s in &stats.streams {
-        print_stream(&mut out, s)?;
+        print_stream(out, s)?;
     }
     if let Some(spread) = stats.max_stamp_spread_ns {
         writeln!(
@@ -177,19 +173,32 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         writeln!(
             out,
             "sample interval: min {:.3} ms, mean {:.3} ms, max {:.3} ms, jitter (std) {:.3} ms",
-            dt_min * 1e3,
-            dt.mean().unwrap_or(0.0) * 1e3,
-            dt_max * 1e3,
-            dt.std().unwrap_or(0.0) * 1e3
+            summary.dt_min * 1e3,
+            summary.dt.mean().unwrap_or(0.0) * 1e3,
+            summary.dt_max * 1e3,
+            summary.dt.std().unwrap_or(0.0) * 1e3
         )?;
-        if nominal_period.is_some() {
+        if meta.nominal_rate_hz.is_some() {
             writeln!(
                 out,
-                "gaps: {dts_over} intervals longer than 1.5 nominal periods"
+                "gaps: {} intervals longer than 1.5 nominal periods",
+                summary.dts_over
             )?;
         }
     }
-    for (i, s) in imus.iter().enumerate() {
+    Ok(())
+}
+
+/// Per IMU: mean and std of every channel, saturated, stuck and invalid samples.
+fn print_imus(
+    out: &mut impl Write,
+    args: &Args,
+    meta: &mimu_io::LogMeta,
+    summary: &Summary,
+    clip: &saturation::ClipLevel,
+) -> std::io::Result<()> {
+    let unit = meta.gyro_unit;
+    for (i, s) in summary.imus.iter().enumerate() {
         writeln!(out, "imu{i} ({}):", meta.imu_names[i])?;
         for (a, name) in ["gx", "gy", "gz"].iter().enumerate() {
             writeln!(
@@ -223,8 +232,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             s.invalid
         )?;
     }
+    Ok(())
+}
+
+/// Per section: its span, mean rate and integrated angle of each IMU.
+fn print_sections(
+    out: &mut impl Write,
+    args: &Args,
+    meta: &mimu_io::LogMeta,
+    summary: &Summary,
+) -> std::io::Result<()> {
+    let unit = meta.gyro_unit;
     let angle = unit.angle_unit();
-    for sec in &sections {
+    for sec in &summary.sections {
         if sec.count == 0 {
             writeln!(
                 out,
@@ -246,7 +266,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                 ""
             }
         )?;
-        for i in 0..n {
+        for i in 0..meta.imu_count {
             let m = |a: usize| sec.sum[i][a] / sec.count as f64;
             writeln!(
                 out,
@@ -260,6 +280,5 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             )?;
         }
     }
-    report_stats(&reader.stats());
-    Ok(ExitCode::SUCCESS)
+    Ok(())
 }

@@ -5,10 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use mimu_core::calib::SensorCalib;
-use mimu_core::frame::Rotation;
-use mimu_io::table::names::{Quantity, Role};
-use mimu_io::table::{TableOptions, TableReader, TimeSource};
-use mimu_io::{Calibration, Frame, Location, Reason};
+use mimu_io::{Calibration, Frame};
 
 use super::calib_check;
 use super::log_input::LogArgs;
@@ -38,6 +35,21 @@ pub struct Args {
     pub output: PathBuf,
 }
 
+/// `--zoom START:LENGTH` as (start, end) in s after the first sample.
+fn parse_zoom(z: &str) -> anyhow::Result<(f64, f64)> {
+    let (a, b) = z
+        .split_once(':')
+        .with_context(|| format!("--zoom {z}: use START:LENGTH in s"))?;
+    let (a, b): (f64, f64) = (
+        a.parse().with_context(|| format!("--zoom start `{a}`"))?,
+        b.parse().with_context(|| format!("--zoom length `{b}`"))?,
+    );
+    if b.is_nan() || b <= 0.0 {
+        bail!("--zoom length {b} s must be positive");
+    }
+    Ok((a, a + b))
+}
+
 /// Runs `mimu plot`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut inputs = args.log.named();
@@ -63,19 +75,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let t0_ns = t_first.context("the log has no frames")?;
     let span = (t_last - t0_ns) as f64 * 1e-9;
     let zoom = match &args.zoom {
-        Some(z) => {
-            let (a, b) = z
-                .split_once(':')
-                .with_context(|| format!("--zoom {z}: use START:LENGTH in s"))?;
-            let (a, b): (f64, f64) = (
-                a.parse().with_context(|| format!("--zoom start `{a}`"))?,
-                b.parse().with_context(|| format!("--zoom length `{b}`"))?,
-            );
-            if b.is_nan() || b <= 0.0 {
-                bail!("--zoom length {b} s must be positive");
-            }
-            (a, a + b)
-        }
+        Some(z) => parse_zoom(z)?,
         None => {
             let len = span.min(2.0);
             (0.5 * (span - len), 0.5 * (span + len))
@@ -86,32 +86,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             let c = Calibration::read(path)?;
             let rate = calib_check::log_rate(&args.log, meta.nominal_rate_hz)?;
             calib_check::check(&c, path, &args.log.display(), rate, meta.gyro_unit)?;
-            if c.imu.len() != meta.imu_count {
-                return Err(mimu_io::Error::content(
-                    path,
-                    Location::File,
-                    Reason::ImuCountMismatch {
-                        log: meta.imu_count,
-                        calibration: c.imu.len(),
-                    },
-                )
-                .into());
-            }
-            let f = c.gyro_unit.factor_to(meta.gyro_unit);
-            Some(
-                c.imu
-                    .iter()
-                    .map(|i| {
-                        Ok(SensorCalib {
-                            bias_dps: i.bias.map(|b| b * f),
-                            variance_dps2: [1.0; 3],
-                            rotation: Rotation::new(i.rotation_or_identity()).map_err(|e| {
-                                anyhow::anyhow!("{}: imu {}: {e}", path.display(), i.index)
-                            })?,
-                        })
-                    })
-                    .collect::<anyhow::Result<_>>()?,
-            )
+            mimu::methods::check_imu_count(&c, path, meta.imu_count)?;
+            Some(mimu::methods::sensors(&c, path, meta.gyro_unit)?)
         }
         None => None,
     };
@@ -138,34 +114,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
     }
     if let Some(path) = &args.fused {
-        // any CSV with a time column and gx/gy/gz (mimu fuse writes `t,gx,gy,gz`)
-        let mut table = TableReader::open(path, &TableOptions::default())?;
-        let col = table
-            .columns()
-            .iter()
-            .position(|c| {
-                matches!(c.role, Role::Channel { quantity: Quantity::Gyro, axis: a, .. } if a == axis)
-            })
-            .ok_or_else(|| {
-                mimu_io::Error::content(
-                    path,
-                    Location::Line(table.header_line()),
-                    Reason::BadHeader(format!(
-                        "a fused CSV needs a time column and gx, gy, gz (no gyro {} column)",
-                        ["x", "y", "z"][axis]
-                    )),
-                )
-            })?;
-        if matches!(table.time_source(), TimeSource::None) {
-            bail!("{}: a fused CSV needs a time column", path.display());
-        }
-        while table.next_row()? {
-            let t_ns = table.t_ns()?.unwrap_or(0);
-            ts.push_fused((t_ns - t0_ns) as f64 * 1e-9, table.required(col)?);
-        }
-        if table.rows() == 0 {
-            return Err(table.error(Reason::NoData).into());
-        }
+        ts.push_fused_csv(path, axis, t0_ns)?;
     }
     let name = ["x", "y", "z"][axis];
     let frame_name = if sensors.is_some() {

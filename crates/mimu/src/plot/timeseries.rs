@@ -6,7 +6,11 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::error::Result;
+use mimu_io::table::names::{Quantity, Role};
+use mimu_io::table::{TableOptions, TableReader, TimeSource};
+use mimu_io::{Location, Reason};
+
+use crate::error::{Result, fail};
 
 use super::{Axes, Figure, color, err, legend, lin_range, linear_chart, render, swatch};
 
@@ -118,6 +122,39 @@ impl TimeSeries {
         if let Some(line) = self.fused.as_mut() {
             Self::push_to(line, t0, t1, zoom, t_s, v);
         }
+    }
+
+    /// Adds axis `axis` (0 = x) of a fused CSV (any CSV with a time column and gx/gy/gz;
+    /// `mimu fuse` writes `t,gx,gy,gz`), its stamps relative to `t0_ns`.
+    pub fn push_fused_csv(&mut self, path: &Path, axis: usize, t0_ns: i64) -> Result<()> {
+        let mut table = TableReader::open(path, &TableOptions::default())?;
+        let col = table
+            .columns()
+            .iter()
+            .position(|c| {
+                matches!(c.role, Role::Channel { quantity: Quantity::Gyro, axis: a, .. } if a == axis)
+            })
+            .ok_or_else(|| {
+                mimu_io::Error::content(
+                    path,
+                    Location::Line(table.header_line()),
+                    Reason::BadHeader(format!(
+                        "a fused CSV needs a time column and gx, gy, gz (no gyro {} column)",
+                        ["x", "y", "z"][axis]
+                    )),
+                )
+            })?;
+        if matches!(table.time_source(), TimeSource::None) {
+            fail!("{}: a fused CSV needs a time column", path.display());
+        }
+        while table.next_row()? {
+            let t_ns = table.t_ns()?.unwrap_or(0);
+            self.push_fused((t_ns - t0_ns) as f64 * 1e-9, table.required(col)?);
+        }
+        if table.rows() == 0 {
+            return Err(table.error(Reason::NoData).into());
+        }
+        Ok(())
     }
 
     /// Draws the figure to `path` (`.svg` or `.png`).
