@@ -253,3 +253,82 @@ pub fn mean3(v: &[Option<f64>; 3]) -> Option<f64> {
     let x: Vec<f64> = v.iter().flatten().copied().collect();
     (!x.is_empty()).then(|| x.iter().sum::<f64>() / x.len() as f64)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use mimu_sim::rng::NormalStream;
+
+    const RATE_HZ: f64 = 200.0;
+
+    /// 300 s: z is a 1 Hz sine of 20 deg/s, x and y at rest.
+    fn truth() -> Vec<[f64; 3]> {
+        (0..60_000)
+            .map(|k| {
+                let t = k as f64 / RATE_HZ;
+                [0.0, 0.0, 20.0 * (std::f64::consts::TAU * t).sin()]
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_delayed_noisy_estimate_scores_its_delay_and_noise() {
+        let truth = truth();
+        for seed in 0..4 {
+            let mut rng = NormalStream::new(seed, 0);
+            let sigma = 0.05;
+            // the estimate lags the truth by 4 samples (20 ms) and has white noise on x
+            let rate = (0..truth.len())
+                .map(|k| {
+                    let late = truth[k.saturating_sub(4)];
+                    Some([sigma * rng.next_normal(), 0.0, late[2]])
+                })
+                .collect();
+            let out = Output {
+                rate,
+                ns_per_frame: 1.0,
+            };
+            let s = score(Spec::Mmse, &out, Some(&truth), None, 1.0, RATE_HZ);
+            let lag = s.lag_ms.unwrap();
+            assert!((lag - 20.0).abs() < 0.5, "lag {lag} ms");
+            let std_x = s.std_constant_dps[0].unwrap();
+            assert!(
+                (std_x / sigma - 1.0).abs() < 0.03,
+                "seed {seed}: std {std_x}"
+            );
+            // white noise of std sigma at fs has ARW sigma / sqrt(fs)
+            let arw = s.arw_deg_per_sqrt_s[0].unwrap();
+            let want = sigma / RATE_HZ.sqrt();
+            assert!(
+                (arw / want - 1.0).abs() < 0.1,
+                "seed {seed}: ARW {arw} vs {want}"
+            );
+            // y is exact: no error there
+            assert!(s.rms_error_dps[1].unwrap() < 1e-12);
+            assert_eq!(s.delay_ms, 0.0);
+        }
+    }
+
+    #[test]
+    fn smoothing_is_scored_at_the_time_it_estimates() {
+        let truth = truth();
+        // p = -10: output k estimates index k - 10 exactly
+        let spec = Spec::MmseUfir(PolyConfig {
+            order: 1,
+            horizon: 20,
+            shift: -10,
+        });
+        let rate = (0..truth.len())
+            .map(|k| (k >= 10).then(|| truth[k - 10]))
+            .collect();
+        let out = Output {
+            rate,
+            ns_per_frame: 1.0,
+        };
+        let s = score(spec, &out, Some(&truth), None, 1.0, RATE_HZ);
+        assert!(s.rms_error_dps[2].unwrap() < 1e-12, "{:?}", s.rms_error_dps);
+        assert!(s.lag_ms.unwrap().abs() < 0.5);
+        assert_eq!(s.delay_ms, 50.0);
+        assert_eq!(mean3(&[Some(1.0), None, Some(3.0)]), Some(2.0));
+    }
+}

@@ -166,8 +166,9 @@ impl Pipeline {
         })
     }
 
-    /// One frame in, the fused body rate (log unit) and the time it estimates out; `None` while
-    /// the filter fills or when the frame has no usable IMU.
+    /// One frame in, the fused body rate (log unit) and the time it estimates out; `None` when
+    /// the frame has no usable IMU. Until its horizon is full, the UFIR estimates from the
+    /// samples it has (growing memory, `mimu_core::ufir`).
     pub fn step(&mut self, frame: &Frame) -> Result<Option<(i64, [f64; 3])>> {
         let n = self.sensors.len();
         for i in 0..n {
@@ -243,5 +244,138 @@ impl Pipeline {
             Method::Mean => "mean".into(),
             Method::Imu(i) => format!("imu:{i}"),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Two IMUs, ARW 0.01 and 0.02 deg/sqrt(s) on every axis, zero bias; the second rotated
+    /// by +90 deg about z when `rotated`.
+    fn calibration(rotated: bool) -> Calibration {
+        let rotation = if rotated {
+            "rotation = [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]"
+        } else {
+            ""
+        };
+        let text = format!(
+            "rate_hz = 200.0\ngyro_unit = \"deg/s\"\n\
+             [[imu]]\nindex = 0\nbias = [0.0, 0.0, 0.0]\narw = [0.01, 0.01, 0.01]\n\
+             [[imu]]\nindex = 1\nbias = [0.0, 0.0, 0.0]\narw = [0.02, 0.02, 0.02]\n{rotation}\n"
+        );
+        Calibration::parse(&text, std::path::Path::new("test.toml")).unwrap()
+    }
+
+    fn config(method: Method) -> PipelineConfig {
+        PipelineConfig {
+            method,
+            filter: PolyConfig {
+                order: 1,
+                horizon: 8,
+                shift: 0,
+            },
+            kalman: KalmanTuning::default(),
+            fault_tolerant: false,
+        }
+    }
+
+    fn frame(a: [f64; 3], b: [f64; 3], valid: [bool; 2]) -> Frame {
+        Frame {
+            t_ns: 0,
+            gyro: vec![a, b],
+            accel: vec![],
+            valid: valid.to_vec(),
+        }
+    }
+
+    #[test]
+    fn mmse_weights_by_inverse_variance() {
+        let mut p = Pipeline::new(
+            &calibration(false),
+            2,
+            GyroUnit::DegPerS,
+            &config(Method::Mmse),
+        )
+        .unwrap();
+        // eq 10: weights 1/0.01^2 : 1/0.02^2 = 4 : 1, so (4 * 1 + 1 * 2) / 5 = 1.2
+        let (_, r) = p
+            .step(&frame([1.0; 3], [2.0; 3], [true, true]))
+            .unwrap()
+            .unwrap();
+        for v in r {
+            assert!((v - 1.2).abs() < 1e-12, "{r:?}");
+        }
+        // the mean weighs them equally
+        let mut m = Pipeline::new(
+            &calibration(false),
+            2,
+            GyroUnit::DegPerS,
+            &config(Method::Mean),
+        )
+        .unwrap();
+        let (_, r) = m
+            .step(&frame([1.0; 3], [2.0; 3], [true, true]))
+            .unwrap()
+            .unwrap();
+        assert!((r[0] - 1.5).abs() < 1e-12, "{r:?}");
+    }
+
+    #[test]
+    fn an_invalid_imu_is_left_out_and_rotations_apply() {
+        let mut p = Pipeline::new(
+            &calibration(true),
+            2,
+            GyroUnit::DegPerS,
+            &config(Method::Mmse),
+        )
+        .unwrap();
+        // only IMU 1, rotated: its sensor x is the body's y
+        let (_, r) = p
+            .step(&frame([9.0; 3], [3.0, 0.0, 0.0], [false, true]))
+            .unwrap()
+            .unwrap();
+        assert!(r[0].abs() < 1e-12 && (r[1] - 3.0).abs() < 1e-12, "{r:?}");
+    }
+
+    #[test]
+    fn ufir_k1_passes_a_constant_from_the_first_frame_and_shifts_stamps() {
+        let mut cfg = config(Method::MmseUfir);
+        cfg.filter.shift = -4;
+        let mut p = Pipeline::new(&calibration(false), 2, GyroUnit::DegPerS, &cfg).unwrap();
+        let mut outputs = Vec::new();
+        for k in 0..20 {
+            let mut f = frame([5.0, -1.0, 0.5], [5.0, -1.0, 0.5], [true, true]);
+            f.t_ns = k * 5_000_000;
+            if let Some(o) = p.step(&f).unwrap() {
+                outputs.push((k, o));
+            }
+        }
+        // growing memory until the horizon of 8 frames is full: an output from the first frame
+        assert_eq!(outputs.len(), 20);
+        for (k, (t_ns, r)) in outputs {
+            // p = -4: each output estimates the rate 4 samples (20 ms) earlier
+            assert_eq!(t_ns, k * 5_000_000 - 20_000_000);
+            assert!(
+                (r[0] - 5.0).abs() < 1e-9 && (r[1] + 1.0).abs() < 1e-9,
+                "{r:?}"
+            );
+        }
+        assert!(p.describe().contains("N = 8"), "{}", p.describe());
+    }
+
+    #[test]
+    fn an_imu_method_past_the_array_is_refused() {
+        let e = Pipeline::new(
+            &calibration(false),
+            2,
+            GyroUnit::DegPerS,
+            &config(Method::Imu(2)),
+        )
+        .err()
+        .expect("imu:2 of 2 IMUs");
+        assert!(e.to_string().contains("imu:2"), "{e}");
+        assert_eq!("imu:1".parse::<Method>(), Ok(Method::Imu(1)));
+        assert!("fancy".parse::<Method>().is_err());
     }
 }
