@@ -102,7 +102,7 @@ pub struct ChannelRequest {
     pub topics: Vec<String>,
     /// Rate or phase samples.
     pub data: DataKind,
-    /// The sample rate [Hz], required for plain numbers and checked against stamps.
+    /// The sample rate \[Hz\], required for plain numbers and checked against stamps.
     pub rate_hz: Option<f64>,
     /// Channels to analyse, in that order (default: every measured column).
     pub columns: Option<Vec<String>>,
@@ -114,7 +114,7 @@ pub struct ChannelRequest {
     pub time_unit: Option<TimeUnit>,
 }
 
-/// A channel with its unit and its rate [Hz].
+/// A channel with its unit and its rate \[Hz\].
 pub type UnitChannel = (Channel, String, f64);
 
 /// The channels read, ready for [`crate::allan_report::analyze`].
@@ -122,7 +122,7 @@ pub type UnitChannel = (Channel, String, f64);
 pub struct Channels {
     /// Every channel with its unit and rate.
     pub channels: Vec<UnitChannel>,
-    /// The first table's rate [Hz] (the Kalibr yaml's `update_rate`).
+    /// The first table's rate \[Hz\] (the Kalibr yaml's `update_rate`).
     pub first_rate_hz: f64,
     /// What the reader decided or assumed, one sentence each.
     pub notes: Vec<String>,

@@ -242,7 +242,7 @@ fn cut(cols: Vec<Channel>, s: &Stretch) -> Vec<Channel> {
 
 /// Reads one single-IMU stream with nanosecond stamps (an MCAP IMU topic; rad/s and m/s^2)
 /// sample by sample, as they are: putting them on a grid would interpolate, and interpolation
-/// lowers white noise, so the ARW would read low. Gaps and the rate as in [`stretch`].
+/// lowers white noise, so the ARW would read low. Gaps and the rate as in `stretch`.
 pub fn read_stream(
     path: &Path,
     prefix: Option<&str>,
@@ -295,7 +295,7 @@ pub fn read_stream(
 /// quotes, units in the header or a units row; see `mimu_io::table`), or plain numbers one per
 /// line. Every column but the time is a channel (`columns` picks and orders them; the others
 /// are not parsed). With a time column, its integer-ns stamps give the rate and the gaps (as in
-/// [`stretch`]); without one, `rate_hz` is needed. A gyro or accelerometer column without a
+/// `stretch`); without one, `rate_hz` is needed. A gyro or accelerometer column without a
 /// unit gets the unit mimu-io assumes for the file's layout, with a note.
 pub fn read_csv(
     path: &Path,

@@ -39,7 +39,7 @@ pub fn standard_specs(single: usize, horizon: usize) -> Vec<Spec> {
 pub struct CompareOptions<'a> {
     /// The methods.
     pub specs: Vec<Spec>,
-    /// The true body rate at each frame [deg/s] (see [`crate::truth::read_truth`]).
+    /// The true body rate at each frame \[deg/s\] (see [`crate::truth::read_truth`]).
     pub truth: Option<&'a [[f64; 3]]>,
     /// Without a truth: frames at rest from the start.
     pub static_frames: Option<usize>,

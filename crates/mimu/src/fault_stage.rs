@@ -33,9 +33,9 @@ pub struct AxisStatus {
     pub axis: usize,
     /// Whether it is in the fusion.
     pub included: bool,
-    /// Adapted per-sample std [log unit].
+    /// Adapted per-sample std \[log unit\].
     pub std: f64,
-    /// Calibrated per-sample std [log unit].
+    /// Calibrated per-sample std \[log unit\].
     pub calibrated_std: f64,
     /// The fault kind, if one was detected.
     pub kind: Option<String>,

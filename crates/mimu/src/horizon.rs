@@ -41,19 +41,19 @@ use crate::plot::horizon::HorizonFigure;
 
 /// What to choose N for.
 pub struct HorizonRequest {
-    /// Sample rate of the filter [Hz].
+    /// Sample rate of the filter \[Hz\].
     pub rate_hz: f64,
     /// K, the number of states (1 = random walk, 2 = ramp, 3).
     pub order: usize,
     /// Shortest horizon in the table (default and minimum K + 1).
     pub min_horizon: Option<usize>,
-    /// Longest horizon in the table [samples].
+    /// Longest horizon in the table \[samples\].
     pub max_horizon: usize,
-    /// Frequency F of the expected input sine [Hz].
+    /// Frequency F of the expected input sine \[Hz\].
     pub freq_hz: Option<f64>,
-    /// Amplitude A of the expected input sine [deg/s].
+    /// Amplitude A of the expected input sine \[deg/s\].
     pub amplitude_dps: Option<f64>,
-    /// The amplitude rule's bound on the attenuation at F [%].
+    /// The amplitude rule's bound on the attenuation at F \[%\].
     pub max_attenuation_pct: f64,
     /// The fused noise statistics (from a calibration or a static log).
     pub noise: Option<Noise>,
@@ -76,9 +76,9 @@ pub struct HorizonChoice {
     pub why: [String; 3],
     /// The K = 1 closed form of the noise rule.
     pub closed_form_k1: Option<f64>,
-    /// The tau of the Allan minimum per axis [s].
+    /// The tau of the Allan minimum per axis \[s\].
     pub allan_minimum_tau_s: Option<Vec<f64>>,
-    /// The residual rule's summed MSE estimate [(deg/s)^2].
+    /// The residual rule's summed MSE estimate \[(deg/s)^2\].
     pub residual_mse: Option<f64>,
 }
 

@@ -31,7 +31,7 @@ pub struct Noise {
 
 /// How to fuse a log as the noise statistics assume.
 pub struct FuseWith {
-    /// Per IMU bias [deg/s, sensor frame].
+    /// Per IMU bias \[deg/s, sensor frame\].
     pub bias: Vec<[f64; 3]>,
     /// Per IMU inverse-variance weight per body axis.
     pub weight: Vec<[f64; 3]>,

@@ -13,11 +13,11 @@ use crate::error::{Result, fail};
 pub struct InfoOptions {
     /// |gyro| at or above this (log unit) counts as saturated.
     pub saturation_threshold: f64,
-    /// A run of identical 3-axis readings at least this long [s] counts as stuck.
+    /// A run of identical 3-axis readings at least this long \[s\] counts as stuck.
     pub stuck_s: f64,
     /// Sections to integrate.
     pub sections: Vec<Section>,
-    /// Per IMU bias removed before integrating the sections [log unit].
+    /// Per IMU bias removed before integrating the sections \[log unit\].
     pub bias: Vec<[f64; 3]>,
 }
 
@@ -49,16 +49,16 @@ pub struct SectionStats {
     pub start: u64,
     /// One past the last.
     pub end: u64,
-    /// Integrated angle per IMU and axis [angle unit of the log].
+    /// Integrated angle per IMU and axis \[angle unit of the log\].
     pub angle: Vec<[f64; 3]>,
     /// Sum of the bias-corrected rates per IMU and axis.
     pub sum: Vec<[f64; 3]>,
     /// Frames in it.
     pub count: u64,
     prev: Option<(f64, Vec<[f64; 3]>)>,
-    /// First frame time [s from the log's first frame].
+    /// First frame time \[s from the log's first frame\].
     pub t_first: f64,
-    /// Last frame time [s from the log's first frame].
+    /// Last frame time \[s from the log's first frame\].
     pub t_last: f64,
 }
 
@@ -67,13 +67,13 @@ pub struct SectionStats {
 pub struct Summary {
     /// Frames read.
     pub frames: u64,
-    /// Span from the first to the last frame [s].
+    /// Span from the first to the last frame \[s\].
     pub duration_s: f64,
-    /// Frame intervals [s].
+    /// Frame intervals \[s\].
     pub dt: Welford<f64>,
-    /// Shortest frame interval [s].
+    /// Shortest frame interval \[s\].
     pub dt_min: f64,
-    /// Longest frame interval [s].
+    /// Longest frame interval \[s\].
     pub dt_max: f64,
     /// Intervals longer than 1.5 nominal periods (when the log states its rate).
     pub dts_over: u64,

@@ -205,9 +205,9 @@ fn kalman_sized<const S: usize>(
 /// A log in memory: time, and per frame each IMU's raw rate (log unit, sensor frame) and
 /// validity.
 pub struct Loaded {
-    /// The first frame's stamp [ns] (`t_s` counts from it).
+    /// The first frame's stamp \[ns\] (`t_s` counts from it).
     pub t0_ns: i64,
-    /// The first stamp of the log's first input (file or topic) [ns]: where "seconds from the
+    /// The first stamp of the log's first input (file or topic) \[ns\]: where "seconds from the
     /// start" count from.
     pub input_start_ns: i64,
     /// Time of each frame, s.

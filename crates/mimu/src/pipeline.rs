@@ -53,7 +53,7 @@ pub enum Method {
     Mean,
     /// One IMU, bias-corrected and rotated.
     Imu(usize),
-    /// The gyro-array Kalman filter (state [omega, b_1..b_n], `mimu_core::kalman`).
+    /// The gyro-array Kalman filter (state \[omega, b_1..b_n\], `mimu_core::kalman`).
     Kalman,
 }
 

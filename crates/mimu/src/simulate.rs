@@ -55,7 +55,7 @@ impl Format {
 }
 
 /// The array configuration from a TOML file or a preset (default: the paper's array), with a
-/// sample rate [Hz] applied over it.
+/// sample rate \[Hz\] applied over it.
 pub fn config(
     path: Option<&Path>,
     preset: Option<&str>,
@@ -89,7 +89,7 @@ pub struct SimulateRequest {
     pub config: ArrayConfig,
     /// The motion.
     pub profile: ProfileSpec,
-    /// Duration [s].
+    /// Duration \[s\].
     pub duration_s: f64,
     /// Seed of the random numbers.
     pub seed: u64,

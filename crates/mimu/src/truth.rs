@@ -14,7 +14,7 @@ use crate::methods::Loaded;
 /// The truth at the log's frames.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Truth {
-    /// The true body rate at each frame [deg/s].
+    /// The true body rate at each frame \[deg/s\].
     pub rate_dps: Vec<[f64; 3]>,
     /// What was assumed or decided (time base, columns, units, frames outside its span).
     pub notes: Vec<String>,

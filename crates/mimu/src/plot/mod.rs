@@ -151,7 +151,7 @@ pub type LinearChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, 
 pub struct Axes<'a> {
     /// Caption above the chart.
     pub title: &'a str,
-    /// x-axis description with its unit, e.g. "averaging time tau [s]".
+    /// x-axis description with its unit, e.g. "averaging time tau \[s\]".
     pub x_desc: &'a str,
     /// y-axis description with its unit.
     pub y_desc: &'a str,
