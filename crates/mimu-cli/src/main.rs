@@ -32,5 +32,9 @@ fn is_broken_pipe(err: &anyhow::Error) -> bool {
                 .downcast_ref::<mimu_io::Error>()
                 .and_then(mimu_io::Error::os_error)
                 .is_some_and(broken)
+            || cause
+                .downcast_ref::<mimu::Error>()
+                .and_then(mimu::Error::os_error)
+                .is_some_and(broken)
     })
 }

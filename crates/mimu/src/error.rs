@@ -13,6 +13,9 @@ pub enum Error {
     /// The simulator refused its configuration.
     #[error(transparent)]
     Sim(#[from] mimu_sim::SimError),
+    /// Writing an output that is already open (stdout, or a file created before).
+    #[error("writing the output: {0}")]
+    Write(#[source] std::io::Error),
     /// The input or the options do not allow the procedure; the message says why.
     #[error("{0}")]
     Invalid(String),
@@ -22,6 +25,15 @@ impl Error {
     /// An [`Error::Invalid`] with `message`.
     pub fn invalid(message: impl Into<String>) -> Self {
         Error::Invalid(message.into())
+    }
+
+    /// The OS error underneath, if any (a closed pipe is `BrokenPipe`).
+    pub fn os_error(&self) -> Option<&std::io::Error> {
+        match self {
+            Error::Io(e) => e.os_error(),
+            Error::Write(e) => Some(e),
+            _ => None,
+        }
     }
 
     /// The error with `context` in front of its message (an I/O error keeps its own file).

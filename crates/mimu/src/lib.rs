@@ -14,6 +14,7 @@
 //!   built once from a calibration and run frame by frame ([`fault_stage`]: the fault layer).
 //! - [`compare`]: every method scored on the same log (ARW, bias instability, std, RMS error,
 //!   lag, CPU), against a [`truth`] read by column names with its time base aligned.
+//! - [`filter_table`]: the UFIR filter over every column of a CSV, streamed.
 //! - [`horizon`]: the table of UFIR horizons and the three rules that choose N;
 //!   [`horizon_noise`]: the fused noise statistics they use.
 //! - [`info`]: what a log holds, in one streaming pass (statistics, saturation, stuck runs,
@@ -34,6 +35,7 @@ pub mod calibrate;
 pub mod compare;
 mod error;
 pub mod fault_stage;
+pub mod filter_table;
 pub mod horizon;
 pub mod horizon_noise;
 pub mod info;
