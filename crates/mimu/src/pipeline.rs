@@ -19,6 +19,7 @@
 //!     filter: PolyConfig { order: 1, horizon: 4, shift: 0 },
 //!     kalman: Default::default(),
 //!     fault_tolerant: false,
+//!     log_rate_hz: Some(200.0),
 //! };
 //! let mut p = Pipeline::new(&calib, 2, GyroUnit::DegPerS, &config).unwrap();
 //! let mut frame = Frame { t_ns: 0, gyro: vec![[10.5, 1.0, 2.0]; 2], accel: vec![], valid: vec![true; 2] };
@@ -38,6 +39,7 @@ use mimu_core::fuse::DiagonalFuser;
 use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, Frame, GyroUnit};
 
+use crate::calib_check::RATE_TOLERANCE;
 use crate::error::{Error, Result, fail};
 use crate::fault_stage::{FaultStage, FaultSummary};
 use crate::methods::{self, Kalman, KalmanTuning, MAX_HORIZON, MAX_IMUS};
@@ -86,6 +88,12 @@ pub struct PipelineConfig {
     pub kalman: KalmanTuning,
     /// Detect faulty IMUs online and leave them out (`mimu_core::fault`).
     pub fault_tolerant: bool,
+    /// The log's sample rate \[Hz\] (nominal or measured from its stamps): it sets the time
+    /// constants of the Kalman filter, the fault detector and the smoothing shift, and the
+    /// per-sample noise `R_i = (ARW_i sqrt(fs))^2`. It must be within
+    /// [`crate::calib_check::RATE_TOLERANCE`] of the calibration's `rate_hz`; `None` takes the
+    /// calibration's rate.
+    pub log_rate_hz: Option<f64>,
 }
 
 /// The pipeline's state.
@@ -103,13 +111,27 @@ pub struct Pipeline {
 
 impl Pipeline {
     /// Builds the pipeline for a log of `imu_count` IMUs in `unit` from `calib` (converted to
-    /// `unit`); the calibration's rate sets the filters' time constants.
+    /// `unit`); the log's rate (`config.log_rate_hz`, else the calibration's) sets the filters'
+    /// time constants. A log rate more than 1 % from the calibration's is an error naming both.
     pub fn new(
         calib: &Calibration,
         imu_count: usize,
         unit: GyroUnit,
         config: &PipelineConfig,
     ) -> Result<Self> {
+        let mut calib = calib.clone();
+        if let Some(log_hz) = config.log_rate_hz {
+            let c = calib.rate_hz;
+            // NaN is not within
+            if !((log_hz / c - 1.0).abs() <= RATE_TOLERANCE) {
+                fail!(
+                    "the calibration is for {c} Hz but the log is at {log_hz} Hz: more than {} % apart; calibrate from a log at the same rate",
+                    RATE_TOLERANCE * 100.0
+                );
+            }
+            calib.rate_hz = log_hz;
+        }
+        let calib = &calib;
         methods::check_imu_count(calib, std::path::Path::new("calibration"), imu_count)?;
         let sensors = methods::sensors(calib, std::path::Path::new("calibration"), unit)?;
         let (f, n) = (config.filter, imu_count);
@@ -277,6 +299,7 @@ mod tests {
             },
             kalman: KalmanTuning::default(),
             fault_tolerant: false,
+            log_rate_hz: None,
         }
     }
 
@@ -362,6 +385,26 @@ mod tests {
             );
         }
         assert!(p.describe().contains("N = 8"), "{}", p.describe());
+    }
+
+    #[test]
+    fn the_log_rate_sets_the_shift_and_must_match_the_calibration() {
+        let mut cfg = config(Method::MmseUfir);
+        cfg.filter.shift = -4;
+        // 201 Hz is within 1 % of the calibration's 200 Hz: the shift is 4 samples at 201 Hz
+        cfg.log_rate_hz = Some(201.0);
+        let mut p = Pipeline::new(&calibration(false), 2, GyroUnit::DegPerS, &cfg).unwrap();
+        let (t_ns, _) = p
+            .step(&frame([1.0; 3], [1.0; 3], [true, true]))
+            .unwrap()
+            .unwrap();
+        assert_eq!(t_ns, -(4e9_f64 / 201.0).round() as i64);
+        cfg.log_rate_hz = Some(100.0);
+        let e = Pipeline::new(&calibration(false), 2, GyroUnit::DegPerS, &cfg)
+            .err()
+            .expect("100 Hz log, 200 Hz calibration");
+        let e = e.to_string();
+        assert!(e.contains("200 Hz") && e.contains("100 Hz"), "{e}");
     }
 
     #[test]

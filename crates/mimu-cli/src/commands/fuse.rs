@@ -90,6 +90,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         },
         kalman: args.kalman.tuning(),
         fault_tolerant: args.fault_tolerant,
+        log_rate_hz: rate.map(|r| r.hz()),
     };
     let mut pipeline = Pipeline::new(&calib, meta.imu_count, meta.gyro_unit, &config)
         .with_context(|| args.calib.display().to_string())?;
@@ -97,7 +98,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut events = match args.fault_tolerant {
         true => Some(EventLog::create(
             args.events.as_deref(),
-            calib.rate_hz,
+            rate.map_or(calib.rate_hz, |r| r.hz()),
             unit,
         )?),
         false => None,
