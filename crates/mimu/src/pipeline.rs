@@ -123,7 +123,8 @@ impl Pipeline {
         if let Some(log_hz) = config.log_rate_hz {
             let c = calib.rate_hz;
             // NaN is not within
-            if !((log_hz / c - 1.0).abs() <= RATE_TOLERANCE) {
+            let within = (log_hz / c - 1.0).abs() <= RATE_TOLERANCE;
+            if !within {
                 fail!(
                     "the calibration is for {c} Hz but the log is at {log_hz} Hz: more than {} % apart; calibrate from a log at the same rate",
                     RATE_TOLERANCE * 100.0
