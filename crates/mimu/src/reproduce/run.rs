@@ -51,36 +51,34 @@ struct Results<'a> {
 /// Steps [`run`] reports through its `step` callback (one per experiment stage).
 pub const STEPS: u64 = 4 + 1 + 5 + 2 + 6 + 1 + 3 + 1 + 1;
 
+/// A measured value of a Table 4 row and its prediction.
+type MeasuredPredicted = fn(&experiments::Table4Axis) -> (f64, f64);
+
 /// The acceptance checks of the issue, from the results.
 pub fn checks(st: &StaticRun, fig5: &[Fig5Row]) -> Vec<(String, bool)> {
     let mut out = Vec::new();
-    for a in AXES {
-        let t = &st.table4[a];
-        let e = t.fused / t.predicted_fused - 1.0;
-        out.push((
-            format!(
-                "fused ARW on {a} ({:.5} deg/sqrt(s)) within {:.0} % of the inverse-variance prediction ({:.5}): {:+.2} %",
-                t.fused,
-                100.0 * ARW_TOLERANCE,
-                t.predicted_fused,
-                100.0 * e
-            ),
-            e.abs() <= ARW_TOLERANCE,
-        ));
-    }
-    for a in AXES {
-        let t = &st.table4[a];
-        let e = t.fused_layer1 / t.predicted_layer1 - 1.0;
-        out.push((
-            format!(
-                "layer-1 (MMSE) ARW on {a} ({:.5} deg/sqrt(s)) within {:.0} % of (sum ARW_i^-2)^-1/2 ({:.5}): {:+.2} %",
-                t.fused_layer1,
-                100.0 * ARW_TOLERANCE,
-                t.predicted_layer1,
-                100.0 * e
-            ),
-            e.abs() <= ARW_TOLERANCE,
-        ));
+    // (what, predicted by) per layer: the measured ARW within ARW_TOLERANCE of the theory
+    let layers: [(&str, &str, MeasuredPredicted); 2] = [
+        ("fused", "the inverse-variance prediction", |t| {
+            (t.fused, t.predicted_fused)
+        }),
+        ("layer-1 (MMSE)", "(sum ARW_i^-2)^-1/2", |t| {
+            (t.fused_layer1, t.predicted_layer1)
+        }),
+    ];
+    for (what, theory, values) in layers {
+        for a in AXES {
+            let (measured, predicted) = values(&st.table4[a]);
+            let e = measured / predicted - 1.0;
+            out.push((
+                format!(
+                    "{what} ARW on {a} ({measured:.5} deg/sqrt(s)) within {:.0} % of {theory} ({predicted:.5}): {:+.2} %",
+                    100.0 * ARW_TOLERANCE,
+                    100.0 * e
+                ),
+                e.abs() <= ARW_TOLERANCE,
+            ));
+        }
     }
     for r in fig5 {
         let d = r.attenuation_pct - r.theory_pct;
