@@ -47,6 +47,7 @@ pub mod kalibr_match;
 pub mod mcap_imu;
 pub mod merge;
 pub mod mimu_log_stream;
+pub mod npy;
 pub mod open;
 pub mod openshoe;
 pub mod per_imu;

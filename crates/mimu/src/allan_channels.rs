@@ -1,6 +1,6 @@
 //! The channels `mimu allan` analyses, from any input: every stamped IMU stream of a ROS log or
-//! per-IMU CSV sample by sample (each at its own rate), the mimu binary log, or a CSV through
-//! the one table reader; then the column pick (`--columns`), sample counters left out, and each
+//! per-IMU CSV sample by sample (each at its own rate), the mimu binary log, a NumPy `.npy`
+//! array (columns named by index, at `--rate`), or a CSV through the one table reader; then the column pick (`--columns`), sample counters left out, and each
 //! channel's unit resolved (header, then `--unit`, then the layout's assumption, then the data
 //! kind's default: deg/s for rate, deg for phase).
 //!
@@ -131,6 +131,9 @@ pub struct Channels {
 /// Reads the tables of `req.input`; `true` when the reader applied `--columns` itself.
 fn read_tables(req: &ChannelRequest, notes: &mut Vec<String>) -> Result<(Vec<Table>, bool)> {
     let input = &req.input;
+    if mimu_io::npy::is_npy(input) {
+        return Ok((vec![read_npy(input, req.rate_hz)?], false));
+    }
     Ok(match stamped_streams(input, &req.topics)? {
         // single-IMU streams with ns stamps, each at its own rate
         Some(streams) => (
@@ -154,6 +157,32 @@ fn read_tables(req: &ChannelRequest, notes: &mut Vec<String>) -> Result<(Vec<Tab
             )?],
             true,
         ),
+    })
+}
+
+/// A NumPy `.npy` array (`mimu_io::npy`): one channel per column, named by its index (`0`,
+/// `1`, ...), at `rate_hz` (an array has no stamps, so the rate must be given).
+fn read_npy(path: &Path, rate_hz: Option<f64>) -> Result<Table> {
+    let Some(rate_hz) = rate_hz else {
+        fail!(
+            "{}: a .npy array has no time stamps: give its sample rate with --rate",
+            path.display()
+        );
+    };
+    let array = mimu_io::npy::read(path)?;
+    Ok(Table {
+        channels: array
+            .columns
+            .into_iter()
+            .enumerate()
+            .map(|(k, samples)| Channel {
+                name: k.to_string(),
+                unit: None,
+                assumed_unit: None,
+                samples,
+            })
+            .collect(),
+        rate_hz,
     })
 }
 

@@ -25,7 +25,8 @@ pub struct Args {
     /// Logs with nanosecond stamps (ROS-style `t,gx,..` or EuRoC per-IMU CSV; ROS 2 MCAP, ROS 2
     /// bag directory or .db3, ROS 1 bag: one stream per IMU topic) are read sample by sample,
     /// each stream at the mean rate of its stamps; the mimu binary log and OpenShoe packets
-    /// through mimu-io. One channel per axis.
+    /// through mimu-io. One channel per axis. A NumPy .npy array (1-D, or 2-D with one column
+    /// per channel; needs --rate) has channels named by column index: --columns 0,2.
     pub input: PathBuf,
     /// The IMU topics of a ROS log (MCAP, ROS 2 or ROS 1 bag) to analyse, in this order; repeat
     /// it or give a comma list [default: every sensor_msgs/Imu topic].
@@ -48,8 +49,8 @@ pub struct Args {
     /// Confidence level of the bounds.
     #[arg(long, default_value_t = mimu_allan::DEFAULT_CONFIDENCE)]
     pub ci: f64,
-    /// Channels to analyse, comma-separated column names, in that order [default: every column
-    /// but `t` and sample counters].
+    /// Channels to analyse, comma-separated column names (column indices for a .npy array), in
+    /// that order [default: every column but `t` and sample counters].
     #[arg(long, value_name = "NAMES", value_delimiter = ',')]
     pub columns: Option<Vec<String>>,
     /// Unit of the samples when the header does not state it (rate data: deg/s, rad/s, m/s^2,
