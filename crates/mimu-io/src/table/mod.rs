@@ -4,6 +4,7 @@
 pub mod dialect;
 pub mod names;
 mod reader;
+mod row;
 pub mod time;
 pub mod units;
 

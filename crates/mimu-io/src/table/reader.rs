@@ -7,6 +7,7 @@ use std::path::Path;
 
 use super::dialect::{Separator, cell_text, split, strip_bom};
 use super::names::{Role, TimeKind, role_of};
+use super::row::{RowRules, check_order, data_range};
 use super::time::{Decimal, TimeBasis, decide_unit};
 use super::units::{TimeUnit, Unit, parse_unit, split_name_unit};
 use crate::error::{Error, Reason, Result};
@@ -482,6 +483,17 @@ impl TableReader {
         self.lines.bytes_total()
     }
 
+    /// The per-row rules the header decided.
+    pub(crate) fn rules(&self) -> RowRules<'_> {
+        RowRules {
+            separator: self.separator,
+            plain: self.plain,
+            columns: &self.columns,
+            time: &self.time,
+            check_integral: self.check_integral,
+        }
+    }
+
     /// Moves to the next data row (`false` at the end). Checks the number of cells and that the
     /// time increases.
     pub fn next_row(&mut self) -> Result<bool> {
@@ -494,103 +506,34 @@ impl TableReader {
                 if !self.lines.advance()? {
                     return Ok(false);
                 }
-                let cur = self.lines.current();
-                let (mut a, mut b) = (0, cur.len());
-                while a < b && cur[a].is_ascii_whitespace() {
-                    a += 1;
-                }
-                while b > a && cur[b - 1].is_ascii_whitespace() {
-                    b -= 1;
-                }
-                if a == b || cur[a] == b'#' {
+                let Some(range) = data_range(self.lines.current()) else {
                     continue;
-                }
-                self.trim = a..b;
+                };
+                self.trim = range;
                 self.replayed = false;
                 self.line_no = self.lines.line_no();
             }
             break;
         }
-        let line: &[u8] = if self.replayed {
-            &self.line
-        } else {
-            &self.lines.current()[self.trim.clone()]
-        };
-        if self.plain {
-            self.cells.clear();
-            self.cells.push(0..line.len());
-        } else {
-            split(line, self.separator, &mut self.cells);
-            if self.cells.len() != self.columns.len() {
-                return Err(self.error(Reason::ColumnCount {
-                    expected: self.columns.len(),
-                    found: self.cells.len(),
-                }));
+        let mut cells = std::mem::take(&mut self.cells);
+        let parsed = (|| {
+            let rules = self.rules();
+            let line = self.current_line();
+            rules.split(line, &mut cells)?;
+            let t = rules.time(line, &cells)?;
+            if let Some(t) = t {
+                check_order(self.last_t_ns, t)?;
             }
-        }
+            Ok(t)
+        })();
+        self.cells = cells;
         self.rows += 1;
-        if let Some(t) = self.read_time()? {
-            if let Some(prev) = self.last_t_ns
-                && t <= prev
-            {
-                return Err(self.error(Reason::NonMonotonicTime {
-                    previous_s: super::time::ns_to_s(prev),
-                    t_s: super::time::ns_to_s(t),
-                }));
-            }
-            self.last_t_ns = Some(t);
+        match parsed {
+            Ok(Some(t)) => self.last_t_ns = Some(t),
+            Ok(None) => {}
+            Err(reason) => return Err(self.error(reason)),
         }
         Ok(true)
-    }
-
-    fn decimal(&self, k: usize) -> Result<Decimal> {
-        let text = self.text(k);
-        Decimal::parse(text, self.separator.decimal_comma()).ok_or_else(|| {
-            self.error(Reason::NotANumber {
-                column: k + 1,
-                name: self.columns[k].name.clone(),
-                cell: shorten(text),
-            })
-        })
-    }
-
-    fn read_time(&self) -> Result<Option<i64>> {
-        let overflow = |k: usize| {
-            self.error(Reason::Invalid(format!(
-                "column {} (`{}`): `{}` is beyond the range of time stamps",
-                k + 1,
-                self.columns[k].name,
-                self.text(k)
-            )))
-        };
-        match &self.time {
-            TimeSource::None => Ok(None),
-            TimeSource::Column { index, unit, basis } => {
-                let d = self.decimal(*index)?;
-                if self.check_integral && !d.integral {
-                    return Err(self.error(Reason::Invalid(format!(
-                        "column {} (`{}`): `{}` has a fraction, but the column is whole nanoseconds ({basis})",
-                        index + 1,
-                        self.columns[*index].name,
-                        self.text(*index)
-                    ))));
-                }
-                d.to_ns(*unit).map(Some).ok_or_else(|| overflow(*index))
-            }
-            TimeSource::SecNanosec { sec, nanosec } => {
-                let s = self.decimal(*sec)?;
-                let n = self.decimal(*nanosec)?;
-                if !s.integral || !n.integral {
-                    return Err(self.error(Reason::Invalid(format!(
-                        "a split stamp (`{}`, `{}`) needs whole numbers",
-                        self.columns[*sec].name, self.columns[*nanosec].name
-                    ))));
-                }
-                let s = s.to_ns(TimeUnit::S).ok_or_else(|| overflow(*sec))?;
-                let n = n.to_ns(TimeUnit::Ns).ok_or_else(|| overflow(*nanosec))?;
-                Ok(Some(s.checked_add(n).ok_or_else(|| overflow(*sec))?))
-            }
-        }
     }
 
     /// The time of the current row in nanoseconds (`None` without a time column).
@@ -624,51 +567,15 @@ impl TableReader {
 
     /// Cell `k` of the current row as a finite number; `None` when the cell is empty.
     pub fn number(&self, k: usize) -> Result<Option<f64>> {
-        let cell = self.cell(k);
-        if cell.is_empty() {
-            return Ok(None);
-        }
-        let parsed = if self.separator.decimal_comma() && cell.contains(&b',') {
-            let dotted: Vec<u8> = cell
-                .iter()
-                .map(|&b| if b == b',' { b'.' } else { b })
-                .collect();
-            fast_float2::parse::<f64, _>(&dotted)
-        } else {
-            fast_float2::parse::<f64, _>(cell)
-        };
-        match parsed {
-            Ok(v) if v.is_finite() => Ok(Some(v)),
-            Ok(_) => Err(self.error(Reason::NotFinite {
-                column: k + 1,
-                name: self.columns[k].name.clone(),
-                cell: String::from_utf8_lossy(cell).into_owned(),
-            })),
-            Err(_) => Err(self.error(Reason::NotANumber {
-                column: k + 1,
-                name: self.columns[k].name.clone(),
-                cell: shorten(&String::from_utf8_lossy(cell)),
-            })),
-        }
+        self.rules()
+            .number(self.current_line(), &self.cells, k)
+            .map_err(|r| self.error(r))
     }
 
     /// Cell `k` as a finite number; an empty cell is an error too.
     pub fn required(&self, k: usize) -> Result<f64> {
-        self.number(k)?.ok_or_else(|| {
-            self.error(Reason::NotANumber {
-                column: k + 1,
-                name: self.columns[k].name.clone(),
-                cell: String::new(),
-            })
-        })
-    }
-}
-
-fn shorten(s: &str) -> String {
-    if s.chars().count() > 40 {
-        let cut: String = s.chars().take(40).collect();
-        format!("{cut}...")
-    } else {
-        s.to_string()
+        self.rules()
+            .required(self.current_line(), &self.cells, k)
+            .map_err(|r| self.error(r))
     }
 }
