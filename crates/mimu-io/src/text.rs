@@ -131,6 +131,61 @@ impl LineReader {
         self.line_no += 1;
     }
 
+    /// The next block of whole lines, at least `min_len` bytes unless the file ends first (a
+    /// line longer than that makes the block longer): the rest of the buffer and more of the
+    /// file, cut after the last line end. Returns the bytes and the number of the first line in
+    /// them, `None` at the end of the file. Line counting and bytes read continue from there, as
+    /// if every line of the block had been read with [`LineReader::advance`].
+    pub fn next_block(&mut self, min_len: usize) -> Result<Option<(Vec<u8>, u64)>> {
+        let mut block = self.buf[self.start..self.filled].to_vec();
+        self.start = self.filled;
+        loop {
+            let cut = if self.eof {
+                block.len()
+            } else if block.len() >= min_len {
+                match memchr::memrchr(b'\n', &block) {
+                    Some(i) => i + 1,
+                    None => 0,
+                }
+            } else {
+                0
+            };
+            if cut > 0 {
+                // the bytes after the last line end go back to the buffer for the next call
+                let tail = block.split_off(cut);
+                self.buf.clear();
+                self.buf.extend_from_slice(&tail);
+                if self.buf.len() < CHUNK {
+                    self.buf.resize(CHUNK, 0);
+                }
+                self.start = 0;
+                self.filled = tail.len();
+                let first = self.line_no + 1;
+                let ends = memchr::memchr_iter(b'\n', &block).count() as u64;
+                self.line_no += ends + u64::from(!block.ends_with(b"\n"));
+                self.bytes_read += block.len() as u64;
+                self.cur = 0..0;
+                return Ok(Some((block, first)));
+            }
+            if self.eof {
+                return Ok(None);
+            }
+            let at = block.len();
+            block.resize(at + min_len.max(CHUNK), 0);
+            let n = loop {
+                match std::io::Read::read(&mut self.file, &mut block[at..]) {
+                    Ok(n) => break n,
+                    Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+                    Err(e) => return Err(Error::io(&self.path, e)),
+                }
+            };
+            block.truncate(at + n);
+            if n == 0 {
+                self.eof = true;
+            }
+        }
+    }
+
     /// An error at the current line.
     pub fn error(&self, reason: Reason) -> Error {
         Error::content(&self.path, Location::Line(self.line_no), reason)

@@ -369,14 +369,16 @@ pub fn read_csv(
         .collect();
     let stamped = !matches!(t.time_source(), TimeSource::None);
     let mut gaps = GapTracker::new();
-    while t.next_row()? {
-        if let Some(ns) = t.t_ns()? {
-            gaps.add(ns, t.line_no());
+    // blocks of rows parsed on every core, handed over in file order
+    t.read_blocks(&wanted, 0, |block| {
+        for (&ns, &line) in block.t_ns.iter().zip(&block.lines) {
+            gaps.add(ns, line);
         }
-        for (c, &k) in cols.iter_mut().zip(&wanted) {
-            c.samples.push(t.required(k)?);
+        for (c, v) in cols.iter_mut().zip(&block.values) {
+            c.samples.extend_from_slice(v);
         }
-    }
+        Ok(())
+    })?;
     if !stamped {
         let Some(rate) = rate_hz else {
             fail!(

@@ -1,6 +1,7 @@
 //! The one reader of tabular text logs (CSV from any tool) and what it knows about them:
 //! the dialect ([`dialect`]), the names people give columns ([`names`]), units in headers
 //! ([`units`]), and time read exactly as integer nanoseconds ([`time`]).
+pub mod bulk;
 pub mod dialect;
 pub mod names;
 mod reader;

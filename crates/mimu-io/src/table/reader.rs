@@ -483,6 +483,37 @@ impl TableReader {
         self.lines.bytes_total()
     }
 
+    /// Whether rows read ahead (while deciding the time unit) are still to be replayed.
+    pub(crate) fn has_rows_ahead(&self) -> bool {
+        !self.ahead.is_empty()
+    }
+
+    /// The last stamp read [ns].
+    pub(crate) fn last_stamp(&self) -> Option<i64> {
+        self.last_t_ns
+    }
+
+    /// An error at `line`.
+    pub(crate) fn error_on(&self, line: u64, reason: Reason) -> Error {
+        self.error_at(line, reason)
+    }
+
+    /// The line reader, for block reads.
+    pub(crate) fn lines_mut(&mut self) -> &mut LineReader {
+        &mut self.lines
+    }
+
+    /// Counts a block read past the streaming reader: its rows, last line and last stamp.
+    pub(crate) fn finish_block(&mut self, block: &super::bulk::Block) {
+        self.rows += block.len() as u64;
+        if let Some(&line) = block.lines.last() {
+            self.line_no = line;
+        }
+        if let Some(&t) = block.t_ns.last() {
+            self.last_t_ns = Some(t);
+        }
+    }
+
     /// The per-row rules the header decided.
     pub(crate) fn rules(&self) -> RowRules<'_> {
         RowRules {
