@@ -179,9 +179,74 @@ pub fn inverse<T: Real, const K: usize>(a: &Mat<T, K>) -> Option<Mat<T, K>> {
     Some(inv)
 }
 
+/// Why [`cholesky_rows`] could not factor a matrix.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CholeskyError<T> {
+    /// `n` exceeds the row stride, or the buffer holds fewer than `n` rows.
+    Shape,
+    /// The matrix is not positive definite: pivot `pivot` (0-based) came out as `value`
+    /// (`<= 0` or not finite).
+    NotPositiveDefinite {
+        /// The first failing pivot.
+        pivot: usize,
+        /// Its value, `a_jj - sum_k<j l_jk^2`.
+        value: T,
+    },
+}
+
+/// In-place Cholesky factorisation `A = L L^T` of the leading `n x n` block of a row-major
+/// matrix in `a` with rows `stride` apart (symmetric, only the lower triangle is read); the lower
+/// triangle becomes L:
+///
+/// `l_jj = sqrt(a_jj - sum_{k<j} l_jk^2)`,  `l_ij = (a_ij - sum_{k<j} l_ik l_jk) / l_jj` for i > j.
+///
+/// The one Cholesky of the workspace: [`cholesky_in_place`] runs it on fixed-size matrices, the
+/// simulator on its runtime-sized correlation matrix.
+///
+/// # Examples
+/// ```
+/// use mimu_core::linalg::{CholeskyError, cholesky_rows};
+/// let mut a = [4.0f64, 2.0, 2.0, 5.0];
+/// assert_eq!(cholesky_rows(&mut a, 2, 2), Ok(()));
+/// assert_eq!((a[0], a[2], a[3]), (2.0, 1.0, 2.0));
+/// let mut b = [1.0f64, 2.0, 2.0, 1.0];
+/// assert_eq!(
+///     cholesky_rows(&mut b, 2, 2),
+///     Err(CholeskyError::NotPositiveDefinite { pivot: 1, value: -3.0 })
+/// );
+/// ```
+pub fn cholesky_rows<T: Real>(
+    a: &mut [T],
+    stride: usize,
+    n: usize,
+) -> Result<(), CholeskyError<T>> {
+    if n > stride || (n > 0 && a.len() < (n - 1) * stride + n) {
+        return Err(CholeskyError::Shape);
+    }
+    for j in 0..n {
+        let mut d = a[j * stride + j];
+        for k in 0..j {
+            d = d - a[j * stride + k] * a[j * stride + k];
+        }
+        if d <= T::zero() || !d.is_finite() {
+            return Err(CholeskyError::NotPositiveDefinite { pivot: j, value: d });
+        }
+        let l = d.sqrt();
+        a[j * stride + j] = l;
+        for i in j + 1..n {
+            let mut s = a[i * stride + j];
+            for k in 0..j {
+                s = s - a[i * stride + k] * a[j * stride + k];
+            }
+            a[i * stride + j] = s / l;
+        }
+    }
+    Ok(())
+}
+
 /// In-place Cholesky factorisation A = L L^T of the leading `n x n` block of `a` (symmetric,
-/// only the lower triangle is read); the lower triangle of `a` becomes L. Returns `false` if the
-/// block is not positive definite (or not finite).
+/// only the lower triangle is read); the lower triangle of `a` becomes L ([`cholesky_rows`]).
+/// Returns `false` if the block is not positive definite (or not finite).
 ///
 /// # Examples
 /// ```
@@ -190,28 +255,7 @@ pub fn inverse<T: Real, const K: usize>(a: &Mat<T, K>) -> Option<Mat<T, K>> {
 /// assert_eq!((a[0][0], a[1][0], a[1][1]), (2.0, 1.0, 2.0));
 /// ```
 pub fn cholesky_in_place<T: Real, const S: usize>(a: &mut [[T; S]; S], n: usize) -> bool {
-    if n > S {
-        return false;
-    }
-    for j in 0..n {
-        let mut d = a[j][j];
-        for k in 0..j {
-            d = d - a[j][k] * a[j][k];
-        }
-        if d <= T::zero() || !d.is_finite() {
-            return false;
-        }
-        let l = d.sqrt();
-        a[j][j] = l;
-        for i in j + 1..n {
-            let mut s = a[i][j];
-            for k in 0..j {
-                s = s - a[i][k] * a[j][k];
-            }
-            a[i][j] = s / l;
-        }
-    }
-    true
+    cholesky_rows(a.as_flattened_mut(), S, n).is_ok()
 }
 
 /// Solves L L^T x = b in place (`b` becomes x) with L the lower triangle of the leading
@@ -278,6 +322,69 @@ mod tests {
         assert!(cholesky_in_place(&mut big, 1));
         assert_eq!(big[0][0], 3.0);
         assert!(!cholesky_in_place(&mut big, 5));
+    }
+
+    #[test]
+    fn cholesky_rows_factors_a_runtime_sized_matrix_and_names_the_failing_pivot() {
+        // A = L L^T for a known L (5 x 5, row stride 6: a block of a wider buffer)
+        let l: [[f64; 5]; 5] = [
+            [2.0, 0.0, 0.0, 0.0, 0.0],
+            [0.5, 1.5, 0.0, 0.0, 0.0],
+            [-0.3, 0.2, 1.1, 0.0, 0.0],
+            [0.1, -0.4, 0.6, 0.9, 0.0],
+            [0.7, 0.3, -0.2, 0.5, 1.3],
+        ];
+        let mut a = [0.0f64; 6 * 5];
+        for i in 0..5 {
+            for j in 0..5 {
+                a[i * 6 + j] = (0..5).map(|k| l[i][k] * l[j][k]).sum();
+            }
+        }
+        cholesky_rows(&mut a, 6, 5).unwrap();
+        for i in 0..5 {
+            for j in 0..=i {
+                assert!((a[i * 6 + j] - l[i][j]).abs() < 1e-14, "({i}, {j})");
+            }
+        }
+        // the same as the fixed-size form, bit for bit
+        let mut fixed = [[0.0f64; 5]; 5];
+        for i in 0..5 {
+            for j in 0..5 {
+                fixed[i][j] = (0..5).map(|k| l[i][k] * l[j][k]).sum();
+            }
+        }
+        assert!(cholesky_in_place(&mut fixed, 5));
+        for i in 0..5 {
+            for j in 0..=i {
+                assert_eq!(fixed[i][j].to_bits(), a[i * 6 + j].to_bits());
+            }
+        }
+        // f32, as on the MCU
+        let mut b = [9.0f32, 3.0, 3.0, 5.0];
+        assert_eq!(cholesky_rows(&mut b, 2, 2), Ok(()));
+        assert_eq!((b[0], b[2], b[3]), (3.0, 1.0, 2.0));
+        // a correlation of 1.2 between two unit variances is not a covariance
+        let mut c = [1.0f64, 1.2, 1.2, 1.0];
+        match cholesky_rows(&mut c, 2, 2) {
+            Err(CholeskyError::NotPositiveDefinite { pivot: 1, value }) => {
+                assert!((value + 0.44).abs() < 1e-12)
+            }
+            other => panic!("{other:?}"),
+        }
+        let mut nan = [f64::NAN];
+        assert!(matches!(
+            cholesky_rows(&mut nan, 1, 1),
+            Err(CholeskyError::NotPositiveDefinite { pivot: 0, .. })
+        ));
+        assert_eq!(
+            cholesky_rows(&mut [1.0f64; 3], 2, 2),
+            Err(CholeskyError::Shape)
+        );
+        assert_eq!(
+            cholesky_rows(&mut [1.0f64; 4], 1, 2),
+            Err(CholeskyError::Shape)
+        );
+        assert_eq!(cholesky_rows::<f64>(&mut [], 3, 0), Ok(()));
     }
 
     #[test]

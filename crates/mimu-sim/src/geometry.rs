@@ -18,6 +18,8 @@
 //! let w_s = mat_vec(&transpose(&r), [1.0, 0.0, 0.0]);
 //! assert!((w_s[1] + 1.0).abs() < 1e-12 && w_s[0].abs() < 1e-12);
 //! ```
+use mimu_core::linalg::{CholeskyError, cholesky_rows};
+
 use crate::error::SimError;
 
 /// A 3x3 matrix, row-major.
@@ -70,30 +72,12 @@ pub fn rotation_from_rpy_deg(rpy_deg: [f64; 3]) -> Mat3 {
     mat_mul(&rz, &mat_mul(&ry, &rx))
 }
 
-/// Checks that `r` is a proper rotation (orthonormal to 1e-6, determinant +1).
+/// Checks that `r` is a proper rotation (orthonormal to 1e-6, determinant +1), by
+/// [`mimu_core::frame::Rotation::with_tolerance`].
 pub fn validate_rotation(r: &Mat3, what: &str) -> Result<(), SimError> {
-    let rtr = mat_mul(&transpose(r), r);
-    for i in 0..3 {
-        for j in 0..3 {
-            let want = if i == j { 1.0 } else { 0.0 };
-            if !rtr[i][j].is_finite() || (rtr[i][j] - want).abs() > 1e-6 {
-                return Err(SimError::param(
-                    what,
-                    "is not orthonormal (R^T R != I within 1e-6)",
-                ));
-            }
-        }
-    }
-    let det = r[0][0] * (r[1][1] * r[2][2] - r[1][2] * r[2][1])
-        - r[0][1] * (r[1][0] * r[2][2] - r[1][2] * r[2][0])
-        + r[0][2] * (r[1][0] * r[2][1] - r[1][1] * r[2][0]);
-    if det < 0.0 {
-        return Err(SimError::param(
-            what,
-            "is a reflection (determinant -1), not a rotation",
-        ));
-    }
-    Ok(())
+    mimu_core::frame::Rotation::with_tolerance(*r, 1e-6)
+        .map(|_| ())
+        .map_err(|e| SimError::param(what, format!("is not a proper rotation: {e}")))
 }
 
 /// The misalignment matrix `M` from `[m_xy, m_xz, m_yx, m_yz, m_zx, m_zy]` (rad).
@@ -120,11 +104,11 @@ pub fn sensor_matrix(
     mat_mul(&s, &mat_mul(&im, &transpose(rotation_sensor_to_body)))
 }
 
-/// The lower Cholesky factor `L` of a symmetric positive-definite matrix `c` (`c = L L^T`), or an
-/// error naming the first pivot that is not positive.
+/// The lower Cholesky factor `L` of a symmetric positive-definite matrix `c` (`c = L L^T`, upper
+/// triangle zero), by [`mimu_core::linalg::cholesky_rows`], or an error naming the first pivot
+/// that is not positive.
 pub fn cholesky(c: &[Vec<f64>], what: &str) -> Result<Vec<Vec<f64>>, SimError> {
     let n = c.len();
-    let mut l = vec![vec![0.0; n]; n];
     for i in 0..n {
         if c[i].len() != n {
             return Err(SimError::param(
@@ -141,18 +125,19 @@ pub fn cholesky(c: &[Vec<f64>], what: &str) -> Result<Vec<Vec<f64>>, SimError> {
             }
         }
     }
-    for j in 0..n {
-        let d = c[j][j] - (0..j).map(|k| l[j][k] * l[j][k]).sum::<f64>();
-        if d <= 0.0 {
-            return Err(SimError::param(
-                what,
-                format!("is not positive definite (pivot {j} is {d})"),
-            ));
-        }
-        l[j][j] = d.sqrt();
-        for i in j + 1..n {
-            l[i][j] = (c[i][j] - (0..j).map(|k| l[i][k] * l[j][k]).sum::<f64>()) / l[j][j];
-        }
+    let mut l: Vec<f64> = c.iter().flatten().copied().collect();
+    match cholesky_rows(&mut l, n, n) {
+        Ok(()) => Ok((0..n)
+            .map(|i| {
+                (0..n)
+                    .map(|j| if j <= i { l[i * n + j] } else { 0.0 })
+                    .collect()
+            })
+            .collect()),
+        Err(CholeskyError::NotPositiveDefinite { pivot, value }) => Err(SimError::param(
+            what,
+            format!("is not positive definite (pivot {pivot} is {value})"),
+        )),
+        Err(CholeskyError::Shape) => Err(SimError::param(what, "is not square")),
     }
-    Ok(l)
 }
