@@ -25,7 +25,9 @@
 //! - [`kalman`]: the gyro-array Kalman filter baseline (Bayard & Ploen; Chang et al.).
 //! - [`horizon`]: choosing the UFIR horizon N (frequency response, lag, noise, three rules).
 //! - [`process`]: the one processing trait the blocks share.
-//! - [`linalg`]: the small fixed-size matrix helpers the above need.
+//! - [`linalg`]: the small fixed-size matrix helpers the above need, and the one Cholesky.
+//! - [`rng`]: counter-based SplitMix64 + Box-Muller random numbers (the simulator's and the
+//!   self-test's), bit-identical on every platform.
 //!
 //! Features: `alloc` adds heap-backed variants (runtime-sized buffers, the batch reference form);
 //! `std` (default) implies `alloc`.
@@ -45,6 +47,7 @@ pub mod kalman;
 pub mod linalg;
 pub mod process;
 pub mod real;
+pub mod rng;
 pub mod ufir;
 pub mod units;
 

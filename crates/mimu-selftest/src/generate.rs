@@ -6,8 +6,11 @@
 //! The scenario (seeded, so the file is reproducible): body rate
 //! `w(t) = (20 sin(2 pi 0.5 t), 10 cos(2 pi 0.3 t), 45 sin(2 pi 0.5 t))` deg/s, seen by each
 //! sensor in its own frame (`y_i = R_i^T w + b_i + v`, white noise of 0.3 deg/s), quantised at
-//! 16.4 LSB per deg/s; sensor 2 does not answer in frames 100..=105. Noise uses a SplitMix64
-//! generator and `libm`, so every host renders the same bytes.
+//! 16.4 LSB per deg/s; sensor 2 does not answer in frames 100..=105. Noise comes from the
+//! workspace's one generator, [`mimu_core::rng`] (SplitMix64 and Box-Muller in `libm`), so every
+//! host renders the same bytes.
+
+use mimu_core::rng::NormalStream;
 
 use crate::{FRAMES, GYRO_LSB_PER_DPS, SENSORS, calibration, chain, process_burst};
 
@@ -24,26 +27,6 @@ pub struct Vectors {
     pub fused_bits: Vec<[u32; 3]>,
 }
 
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self) -> f64 {
-        ((self.next() >> 11) as f64 + 0.5) / (1u64 << 53) as f64
-    }
-    /// Standard normal (Box-Muller).
-    fn normal(&mut self) -> f64 {
-        let (u, v) = (self.uniform(), self.uniform());
-        libm::sqrt(-2.0 * libm::log(u)) * libm::cos(2.0 * core::f64::consts::PI * v)
-    }
-}
-
 fn lsb(x: f64, per_unit: f64) -> i16 {
     libm::round(x * per_unit).clamp(i16::MIN as f64, i16::MAX as f64) as i16
 }
@@ -51,7 +34,7 @@ fn lsb(x: f64, per_unit: f64) -> i16 {
 /// Simulates the frames.
 pub fn scenario(seed: u64) -> (Vec<[[u8; 14]; SENSORS]>, Vec<u8>) {
     let cal = calibration();
-    let mut rng = SplitMix(seed);
+    let mut rng = NormalStream::new(seed, 0);
     let mut bursts = Vec::with_capacity(FRAMES);
     let mut missing = Vec::with_capacity(FRAMES);
     let two_pi = 2.0 * core::f64::consts::PI;
@@ -73,14 +56,14 @@ pub fn scenario(seed: u64) -> (Vec<[[u8; 14]; SENSORS]>, Vec<u8>) {
             for a in 0..3 {
                 // y = R^T w + b + v
                 let rt_w: f64 = (0..3).map(|b| r[b][a] as f64 * w[b]).sum();
-                let y = rt_w + cal[i].bias_dps[a] as f64 + 0.3 * rng.normal();
+                let y = rt_w + cal[i].bias_dps[a] as f64 + 0.3 * rng.next_normal();
                 words[4 + a] = lsb(y, GYRO_LSB_PER_DPS as f64);
                 words[a] = lsb(
-                    if a == 2 { 1.0 } else { 0.0 } + 0.002 * rng.normal(),
+                    if a == 2 { 1.0 } else { 0.0 } + 0.002 * rng.next_normal(),
                     8192.0,
                 );
             }
-            words[3] = lsb(-10.0 + 0.05 * rng.normal(), 340.0); // about 25 degC
+            words[3] = lsb(-10.0 + 0.05 * rng.next_normal(), 340.0); // about 25 degC
             for (j, v) in words.iter().enumerate() {
                 bytes[2 * j..2 * j + 2].copy_from_slice(&v.to_be_bytes());
             }

@@ -35,8 +35,11 @@ pub mod geometry;
 pub mod noise;
 pub mod output;
 pub mod profile;
-pub mod rng;
 pub mod sim;
+
+/// Counter-based random numbers, the reason every run is reproducible byte for byte (the
+/// workspace's one generator, in `mimu-core`).
+pub use mimu_core::rng;
 
 pub use config::{ArrayConfig, ImuConfig};
 pub use error::SimError;

@@ -1,4 +1,6 @@
-//! Counter-based random numbers: every value is a pure function of (seed, stream, index).
+//! Counter-based random numbers: every value is a pure function of (seed, stream, index). The one
+//! generator of the workspace: the simulator's noise (`mimu_sim::rng` is this module) and the
+//! firmware self-test's frames (`mimu_selftest::generate`) come from it.
 //!
 //! The generator is SplitMix64 (Steele, Lea and Flood, "Fast splittable pseudorandom number
 //! generators", OOPSLA 2014) used as a counter-based generator: the `k`-th 64-bit word of a stream
@@ -12,7 +14,7 @@
 //!
 //! # Examples
 //! ```
-//! use mimu_sim::rng::NormalStream;
+//! use mimu_core::rng::NormalStream;
 //! let mut a = NormalStream::new(7, 3);
 //! let mut b = NormalStream::new(7, 3);
 //! let first: Vec<f64> = (0..4).map(|_| a.next_normal()).collect();
