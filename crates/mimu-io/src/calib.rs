@@ -21,7 +21,11 @@ use crate::error::{Error, Location, Reason, Result};
 use crate::frame::GyroUnit;
 
 /// Calibration of one IMU.
-#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+///
+/// Every field but `index`, `bias` and `arw` is optional, so a literal can name the ones it needs
+/// and take the rest from `..Default::default()` (the default itself is not a valid calibration:
+/// its `arw` is 0).
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ImuCalibration {
     /// Position of the IMU in the log (0-based).
     pub index: usize,

@@ -9,8 +9,7 @@
 //! use mimu_core::ufir::PolyConfig;
 //! use mimu_io::{Calibration, Frame, GyroUnit, ImuCalibration};
 //! let imu = |index| ImuCalibration {
-//!     index, bias: [0.5, 0.0, 0.0], arw: [0.01; 3], rotation: None,
-//!     rrw: None, std: None, samples: None, name: None,
+//!     index, bias: [0.5, 0.0, 0.0], arw: [0.01; 3], ..Default::default()
 //! };
 //! let calib = Calibration { rate_hz: 200.0, gyro_unit: GyroUnit::DegPerS,
 //!     arw_method: None, source: None, imu: vec![imu(0), imu(1)] };
