@@ -72,6 +72,65 @@ pub struct Analysis {
     pub curves: Vec<Curve>,
 }
 
+impl Curve {
+    /// The deviation at `tau_s` on the power law through the long end of the curve: the line
+    /// `ln sigma = a + mu ln(tau / tau_L)` fitted by least squares weighted by each point's edf
+    /// to the points with `tau >= tau_L / 10` (the last decade; `tau_L` the longest tau),
+    /// its slope `mu` clamped to `[mu_min, mu_max]`; so `sigma(tau) = e^a (tau / tau_L)^mu`.
+    /// Beyond `tau_L` this extrapolates the curve with the slope its longest taus show (-1/2 for
+    /// white rate noise, 0 for a flicker floor, +1/2 for rate random walk). `None` without two
+    /// usable points.
+    ///
+    /// # Examples
+    /// ```
+    /// use mimu_allan::{analysis::{Curve, Point}, noise_id::NoiseIdMethod, Deviation};
+    /// // an exact white-noise curve: sigma = 0.01 / sqrt(tau), up to tau = 25 s
+    /// let points = (0..30).map(|j| {
+    ///     let t = 25.0 * 10f64.powf(-0.1 * j as f64);
+    ///     Point { m: j + 1, tau_s: t, dev: 0.01 / t.sqrt(), n: 100, ci_low: 0.0, ci_high: 1.0,
+    ///             alpha: 0, edf: 10.0 + j as f64, noise_id: NoiseIdMethod::Lag1Acf }
+    /// }).rev().collect();
+    /// let curve = Curve { deviation: Deviation::Totdev, points };
+    /// let at_100 = curve.power_law_at(100.0, -0.5, 0.5).unwrap();
+    /// assert!((at_100 / 0.001 - 1.0).abs() < 1e-12);
+    /// // a flat-floor assumption instead: the value at the longest tau
+    /// let flat = curve.power_law_at(100.0, 0.0, 0.5).unwrap();
+    /// assert!(flat > 0.001);
+    /// ```
+    pub fn power_law_at(&self, tau_s: f64, mu_min: f64, mu_max: f64) -> Option<f64> {
+        let usable = |p: &&Point| p.dev > 0.0 && p.dev.is_finite() && p.edf > 0.0;
+        let tau_l = self
+            .points
+            .iter()
+            .filter(usable)
+            .map(|p| p.tau_s)
+            .fold(0.0, f64::max);
+        let (mut w, mut x, mut y, mut xx, mut xy) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        let mut count = 0;
+        for p in self
+            .points
+            .iter()
+            .filter(usable)
+            .filter(|p| p.tau_s >= tau_l / 10.0)
+        {
+            let (lx, ly) = ((p.tau_s / tau_l).ln(), p.dev.ln());
+            w += p.edf;
+            x += p.edf * lx;
+            y += p.edf * ly;
+            xx += p.edf * lx * lx;
+            xy += p.edf * lx * ly;
+            count += 1;
+        }
+        let det = w * xx - x * x;
+        if count < 2 || det.is_nan() || det <= 0.0 {
+            return None;
+        }
+        let mu = ((w * xy - x * y) / det).clamp(mu_min, mu_max);
+        let a = (y - mu * x) / w;
+        Some((a + mu * (tau_s / tau_l).ln()).exp())
+    }
+}
+
 impl Analysis {
     /// The curve of one deviation, if computed.
     pub fn curve(&self, d: Deviation) -> Option<&Curve> {

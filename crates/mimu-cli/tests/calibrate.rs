@@ -47,6 +47,50 @@ fn calibrates_the_static_poses_and_integrates_the_turns_to_about_minus_360_deg()
     for a in c.imu[0].arw {
         assert!(a > 1e-3 && a < 2e-2, "arw {a} deg/sqrt(s)");
     }
+    // The bias's standard error: never below std/sqrt(n), and about it here (a quantised,
+    // nearly white gyro over six poses of 4 to 7 s).
+    let (se, std) = (c.imu[0].bias_std_error.unwrap(), c.imu[0].std.unwrap());
+    eprintln!("FIGURES ferraris bias_std_error = {se:?} deg/s");
+    for a in 0..3 {
+        let white = std[a] / 3428f64.sqrt();
+        assert!(
+            se[a] >= white * (1.0 - 1e-12) && se[a] < 3.0 * white,
+            "{se:?}"
+        );
+    }
+    // Every noise term, each axis a value inside its interval or a reason.
+    let noise = c.imu[0].noise.as_ref().unwrap();
+    assert_eq!(
+        (noise.method.as_str(), noise.confidence),
+        ("weighted_fit", 0.683)
+    );
+    assert!(
+        (noise.segment_s - 741.0 / 102.4).abs() < 1e-9,
+        "{}",
+        noise.segment_s
+    );
+    assert_eq!(noise.arw.unit, "deg/sqrt(s)");
+    for (name, term) in noise.terms() {
+        for axis in term.axes() {
+            match (axis.value, axis.low, axis.high, &axis.reason) {
+                (Some(v), Some(lo), Some(hi), None) => assert!(lo <= v && v <= hi, "{name}"),
+                (None, None, None, Some(r)) => assert!(!r.is_empty(), "{name}"),
+                _ => panic!("{name}: {axis:?}"),
+            }
+        }
+    }
+    for (v, arw) in noise.arw.values().iter().zip(c.imu[0].arw) {
+        // the fit's N and the paper's OADEV(1 s) reading agree within a few tens of percent
+        assert!((v.unwrap() / arw - 1.0).abs() < 0.3, "{v:?} {arw}");
+    }
+    // The written file round-trips: read -> write gives the same bytes, read again the same values.
+    let text = std::fs::read_to_string(&calib).unwrap();
+    assert_eq!(c.to_toml().unwrap(), text);
+    let again =
+        std::env::temp_dir().join(format!("mimu-ferraris-again-{}.toml", std::process::id()));
+    c.write(&again).unwrap();
+    assert_eq!(mimu_io::Calibration::read(&again).unwrap(), c);
+    std::fs::remove_file(again).ok();
     let o = mimu(&[
         "info",
         log.to_str().unwrap(),

@@ -1,9 +1,22 @@
 //! Calibration of an array from a static log: per IMU and axis, the bias (the mean of the
-//! static samples, `mimu_core::calib`) and the noise terms through the Allan analysis
-//! (`mimu-allan`): ARW read at tau = 1 s of the overlapping Allan deviation (eq 25) and RRW from
-//! its +1/2 slope line read at tau = 3 s (eq 26). A static stretch too short for tau = 1 s gives
-//! the ARW from the sample std instead (ARW = sigma / sqrt(fs)), and the file says so. Rotations
-//! come from a Kalibr chain (`T_i_b`), matched to the log's IMUs by topic or file name.
+//! static samples, `mimu_core::calib`) with its standard error, and the noise terms through the
+//! Allan analysis (`mimu-allan`):
+//!
+//! - `arw`, the fuser's weights: the overlapping Allan deviation at tau = 1 s (eq 25), pooled
+//!   over the static segments. A static stretch too short for tau = 1 s gives the ARW from the
+//!   sample std instead (ARW = sigma / sqrt(fs)), and the file says so.
+//! - `rrw`: the +1/2 slope line of the OADEV curve of the longest segment read at tau = 3 s
+//!   (eq 26), when every axis has one.
+//! - `[imu.noise]`: all five IEEE 952 terms (ARW N, bias instability B, RRW K, quantization Q,
+//!   rate ramp R) of each axis from mimu-allan's weighted fit of the whole model to the OADEV
+//!   curve of the longest segment, each with its 68.3 % interval, or the reason the data cannot
+//!   support it. Its ARW is the fit's (all taus, every term at once); `arw` stays the paper's
+//!   reading at tau = 1 s, which the fuser has always used.
+//! - `bias_std_error`: the Allan (total) deviation at tau = the segment length
+//!   ([`bias_std_error`] states the equation), not `std / sqrt(n)`, which only holds for white
+//!   noise and is optimistic for real gyros.
+//!
+//! Rotations come from a Kalibr chain (`T_i_b`), matched to the log's IMUs by topic or file name.
 //!
 //! # Examples
 //! ```
@@ -26,9 +39,19 @@
 //! let imu = &out.calibration.imu[0];
 //! assert!((imu.bias[0] - 0.5).abs() < 0.01 && (imu.bias[1] + 0.25).abs() < 0.01);
 //! assert!(imu.arw[0] > 0.0);
+//! // uniform white noise of std 0.1/sqrt(12) deg/s: the bias is known to std/sqrt(n)
+//! let se = imu.bias_std_error.unwrap()[0];
+//! assert!((se / (0.1 / 12f64.sqrt() / 4000f64.sqrt()) - 1.0).abs() < 0.2, "{se}");
+//! let noise = imu.noise.as_ref().unwrap();
+//! let arw = noise.arw.x.value.unwrap();
+//! assert!(noise.arw.x.low.unwrap() < arw && arw < noise.arw.x.high.unwrap());
+//! assert_eq!(noise.arw.unit, "deg/sqrt(s)");
 //! ```
-use mimu_allan::{Deviation, Options, Phase, analyze, deviation_at, fit};
+use mimu_allan::{
+    Curve, Deviation, NoiseTerms, Options, Phase, Term, analyze_many, deviation_at, fit,
+};
 use mimu_core::calib::{SensorBiasEstimator, arw_from_sample_std};
+use mimu_io::calib::{AxisTerm, ImuNoise, NoiseTerm};
 use mimu_io::kalibr::KalibrChain;
 use mimu_io::kalibr_match::Matching;
 use mimu_io::{Calibration, Frame, FrameReader, GyroUnit, ImuCalibration};
@@ -191,28 +214,175 @@ fn pooled_oadev(s: &Static, i: usize, a: usize, rate_hz: f64, m: u64) -> Result<
     Ok(v)
 }
 
-/// The RRW of IMU `i`, axis `a` from the +1/2 slope line of the longest segment's OADEV curve,
-/// or why there is none.
-fn rrw_of(s: &Static, i: usize, a: usize, rate_hz: f64, unit: GyroUnit) -> Result<Option<f64>> {
+/// One axis' Allan analysis of its longest static segment: the noise terms from the OADEV
+/// curve (the weighted fit of the whole IEEE 952 model and the paper's slope lines), and the
+/// TOTDEV curve the bias's standard error is read from.
+struct AxisAllan {
+    fit: NoiseTerms,
+    slope: NoiseTerms,
+    totdev: Curve,
+}
+
+/// The Allan analysis of every IMU and axis (index `3 i + a`) on the longest static segment,
+/// or why there is none; and that segment's length \[s\].
+fn analyse_axes(
+    s: &Static,
+    rate_hz: f64,
+    unit: GyroUnit,
+) -> (Vec<std::result::Result<AxisAllan, String>>, f64) {
+    let n = s.bias.len();
     let Some(seg) = s.segments.iter().max_by_key(|seg| seg[0].len()) else {
-        return Ok(None);
+        return (
+            (0..3 * n)
+                .map(|_| Err("no static segment".into()))
+                .collect(),
+            0.0,
+        );
     };
-    let y: Vec<f64> = seg[i].iter().map(|r| r[a]).collect();
-    let phase = Phase::from_rate(y, rate_hz)?;
-    let analysis = analyze(&phase, &Options::default())
-        .map_err(|e| Error::from(e).context(format!("imu{i} axis {a}: Allan analysis")))?;
-    let Some(curve) = analysis.curve(Deviation::Oadev) else {
-        return Ok(None);
+    let options = Options {
+        deviations: vec![Deviation::Oadev, Deviation::Totdev],
+        ..Options::default()
     };
     let units = fit::TermUnits::for_rate_unit(&unit.to_string());
-    let term = fit::slope_lines(&curve.points, &units).rrw;
-    match term.value {
-        // the +1/2 line's value at tau = 3 s = K, in unit / sqrt(s)
-        Some(k) => Ok(Some(k)),
-        None => Err(Error::invalid(format!(
-            "imu{i} axis {a}: {}",
-            term.reason.unwrap_or_else(|| "no +1/2 slope".into())
-        ))),
+    let mut phases = Vec::with_capacity(3 * n);
+    let mut failed = Vec::with_capacity(3 * n);
+    for k in 0..3 * n {
+        let y: Vec<f64> = seg[k / 3].iter().map(|r| r[k % 3]).collect();
+        match Phase::from_rate(y, rate_hz) {
+            Ok(p) => {
+                phases.push(p);
+                failed.push(None);
+            }
+            Err(e) => failed.push(Some(format!("no Allan curve: {e}"))),
+        }
+    }
+    let mut analyses = analyze_many(&phases, &options).into_iter();
+    drop(phases);
+    let out = failed
+        .into_iter()
+        .map(|failed| {
+            if let Some(why) = failed {
+                return Err(why);
+            }
+            let analysis = analyses
+                .next()
+                .ok_or("internal: analysis missing")?
+                .map_err(|e| format!("no Allan curve: {e}"))?;
+            let curve = analysis.curve(Deviation::Oadev).ok_or("no OADEV curve")?;
+            Ok(AxisAllan {
+                fit: fit::weighted_fit(&curve.points, options.confidence, &units),
+                slope: fit::slope_lines(&curve.points, &units),
+                totdev: analysis
+                    .curve(Deviation::Totdev)
+                    .ok_or("no TOTDEV curve")?
+                    .clone(),
+            })
+        })
+        .collect();
+    (out, seg[0].len() as f64 / rate_hz)
+}
+
+/// The standard error of the bias (the mean of every static sample) of one axis: the Allan
+/// deviation at tau = the length of each static segment, read from the total deviation
+/// `sigma_A(tau)` of the longest one ([`Curve::power_law_at`]: measured up to half its length,
+/// extrapolated beyond along the power law of its last decade, slope between -1/2 and +1/2),
+/// pooled over the segments `j` of `n_j` samples at `rate_hz`, and never below the white-noise
+/// value `white_se = std / sqrt(n)`:
+///
+/// `sigma_b^2 = max(white_se^2, sum_j (n_j / n)^2 sigma_A^2(T_j))`,  `T_j = n_j / rate_hz`,
+/// `n = sum_j n_j`.
+///
+/// For one segment of length T, `sigma_A^2(T)` is half the mean square difference between the
+/// mean of this stretch and that of the next stretch as long: how well the bias carries over. For
+/// white noise it is `sigma^2 / n` (`sigma_A^2(T) = N^2 / T`, `sigma^2 = N^2 rate_hz`), the
+/// textbook value; with bias instability it stays on the flat floor `0.664 B`, with rate random
+/// walk it grows as `K sqrt(T / 3)`, where `std / sqrt(n)` keeps falling. A record of length T
+/// shows its noise at scales up to T/2 only, so what it gives is uncertain too: in simulation
+/// (`tests/calibrate_bias_error.rs`) white noise gets 1.0 to 2.2 times `sigma / sqrt(n)` (mean
+/// 1.19: the longest taus cannot rule out correlated noise), and white noise plus a strong rate
+/// random walk gets 0.57 of the truth, where `std / sqrt(n)` gets 0.10. Segments count as
+/// independent (weights of the pooled mean). `None` if the curve has fewer than two usable points.
+///
+/// # Examples
+/// ```
+/// use mimu_allan::{analysis::{Curve, Point}, noise_id::NoiseIdMethod, Deviation};
+/// // white noise of N = 0.01 deg/sqrt(s) at 100 Hz (sigma = 0.1 deg/s): TOTDEV = N / sqrt(tau)
+/// let points = (0..20).map(|j| {
+///     let t = 15.0 * 10f64.powf(-0.1 * j as f64);
+///     Point { m: j + 1, tau_s: t, dev: 0.01 / t.sqrt(), n: 100, ci_low: 0.0, ci_high: 1.0,
+///             alpha: 0, edf: 10.0, noise_id: NoiseIdMethod::Lag1Acf }
+/// }).rev().collect();
+/// let curve = Curve { deviation: Deviation::Totdev, points };
+/// // three segments, 6000 samples: sigma / sqrt(n)
+/// let white = 0.1 / 6000f64.sqrt();
+/// let se = mimu::calibrate::bias_std_error(&curve, &[1000, 2000, 3000], 100.0, 0.5 * white);
+/// assert!((se.unwrap() / white - 1.0).abs() < 1e-12);
+/// // never below the white-noise value given
+/// let se = mimu::calibrate::bias_std_error(&curve, &[1000, 2000, 3000], 100.0, 2.0 * white);
+/// assert_eq!(se, Some(2.0 * white));
+/// ```
+pub fn bias_std_error(
+    totdev: &Curve,
+    segment_samples: &[usize],
+    rate_hz: f64,
+    white_se: f64,
+) -> Option<f64> {
+    let n: f64 = segment_samples.iter().map(|&k| k as f64).sum();
+    let mut v = 0.0;
+    for &k in segment_samples.iter().filter(|&&k| k > 0) {
+        let sigma = totdev.power_law_at(k as f64 / rate_hz, -0.5, 0.5)?;
+        v += (k as f64 / n).powi(2) * sigma * sigma;
+    }
+    Some(v.max(white_se * white_se).sqrt())
+}
+
+/// One axis of a term from mimu-allan's [`Term`]: its value and bounds, or its reason.
+fn axis_term(t: &Term) -> AxisTerm {
+    match (t.value, t.ci_low, t.ci_high) {
+        (Some(v), Some(lo), Some(hi))
+            if [v, lo, hi].iter().all(|x| x.is_finite()) && 0.0 <= lo && lo <= v && v <= hi =>
+        {
+            AxisTerm::estimate(v, lo, hi, t.tau_s.filter(|x| x.is_finite() && *x > 0.0))
+        }
+        (Some(v), lo, hi) => AxisTerm::absent(format!(
+            "the fit gave {v} with bounds {lo:?}, {hi:?}, not a finite interval around it"
+        )),
+        _ => AxisTerm::absent(
+            t.reason
+                .clone()
+                .unwrap_or_else(|| "the data cannot support it".into()),
+        ),
+    }
+}
+
+/// The `[imu.noise]` table of one IMU from the fits of its three axes.
+fn imu_noise(
+    axes: [&std::result::Result<AxisAllan, String>; 3],
+    unit: GyroUnit,
+    segment_s: f64,
+) -> ImuNoise {
+    let units = fit::TermUnits::for_rate_unit(&unit.to_string());
+    let term = |unit: &str, pick: fn(&NoiseTerms) -> &Term| {
+        let [x, y, z] = axes.map(|a| match a {
+            Ok(a) => axis_term(pick(&a.fit)),
+            Err(why) => AxisTerm::absent(why.clone()),
+        });
+        NoiseTerm {
+            unit: unit.to_string(),
+            x,
+            y,
+            z,
+        }
+    };
+    ImuNoise {
+        method: "weighted_fit".into(),
+        confidence: Options::default().confidence,
+        segment_s,
+        arw: term(&units.arw, |t| &t.arw),
+        bias_instability: term(&units.bias_instability, |t| &t.bias_instability),
+        rrw: term(&units.rrw, |t| &t.rrw),
+        quantization: term(&units.quantization, |t| &t.quantization),
+        rate_ramp: term(&units.rate_ramp, |t| &t.rate_ramp),
     }
 }
 
@@ -249,10 +419,14 @@ pub fn calibrate(
     };
     let allan_ok = terms(m1) >= MIN_ALLAN_TERMS_PER_M * m1;
     let rrw_ok = terms(m3) >= MIN_ALLAN_TERMS_PER_M * m3;
+    let (allan, segment_s) = analyse_axes(&s, rate_hz, unit);
+    let segment_samples: Vec<usize> = s.segments.iter().map(|seg| seg[0].len()).collect();
     let mut rrw_missing = Vec::new();
+    let mut white_se = Vec::new();
     let mut imus = Vec::with_capacity(meta.imu_count);
     for i in 0..meta.imu_count {
         let (mut b, mut std, mut arw, mut rrw) = ([0.0; 3], [0.0; 3], [0.0; 3], [f64::NAN; 3]);
+        let mut se = [0.0; 3];
         for a in 0..3 {
             let axis = s.bias[i]
                 .axis(a)
@@ -265,14 +439,25 @@ pub fn calibrate(
             } else {
                 arw_from_sample_std(axis.std_dps, rate_hz)
             };
+            let analysis = &allan[3 * i + a];
             if rrw_ok && pooled_oadev(&s, i, a, rate_hz, m3)?.1 > 0 {
-                match rrw_of(&s, i, a, rate_hz, unit) {
-                    Ok(Some(k)) => rrw[a] = k,
-                    Ok(None) => {}
-                    Err(Error::Invalid(why)) => rrw_missing.push(why),
-                    Err(e) => return Err(e),
+                // the +1/2 slope line's value at tau = 3 s = K (eq 26), in unit / sqrt(s)
+                match analysis.as_ref().map(|x| &x.slope.rrw) {
+                    Ok(Term { value: Some(k), .. }) => rrw[a] = *k,
+                    Ok(term) => rrw_missing.push(format!(
+                        "imu{i} axis {a}: {}",
+                        term.reason.as_deref().unwrap_or("no +1/2 slope")
+                    )),
+                    Err(why) => rrw_missing.push(format!("imu{i} axis {a}: {why}")),
                 }
             }
+            let from_curve = analysis.as_ref().ok().and_then(|x| {
+                bias_std_error(&x.totdev, &segment_samples, rate_hz, axis.std_error_dps)
+            });
+            se[a] = from_curve.unwrap_or_else(|| {
+                white_se.push(format!("imu{i} axis {a}"));
+                axis.std_error_dps
+            });
             if arw[a].is_nan() || arw[a] <= 0.0 {
                 fail!(
                     "imu{i} axis {a}: the static data are constant, so their noise (ARW) is 0 and \
@@ -291,6 +476,12 @@ pub fn calibrate(
             std: Some(std),
             samples: Some(samples),
             name: meta.imu_names.get(i).cloned(),
+            bias_std_error: Some(se),
+            noise: Some(imu_noise(
+                [&allan[3 * i], &allan[3 * i + 1], &allan[3 * i + 2]],
+                unit,
+                segment_s,
+            )),
         });
     }
     if let Some(k) = &options.kalibr {
@@ -301,7 +492,11 @@ pub fn calibrate(
     let calibration = Calibration {
         rate_hz,
         gyro_unit: unit,
-        arw_method: Some(arw_method(noise_from_chain, allan_ok, rrw_ok, &rrw_missing)),
+        arw_method: Some(format!(
+            "{}; {}",
+            arw_method(noise_from_chain, allan_ok, rrw_ok, &rrw_missing),
+            bias_method(&white_se)
+        )),
         source: Some(format!(
             "{} ({samples} static samples in {segments} segment(s){})",
             options.source,
@@ -376,4 +571,21 @@ fn arw_method(from_chain: bool, allan_ok: bool, rrw_ok: bool, rrw_missing: &[Str
             " (the +1/2 slope line of the OADEV curve of the longest static segment)".to_string()
         }
     )
+}
+
+/// The sentence that says how the bias's standard error was obtained; `white` lists the axes
+/// whose Allan fit had no term, which fall back to `std / sqrt(n)`.
+fn bias_method(white: &[String]) -> String {
+    let mut m = "bias_std_error: the total deviation of the longest static segment at tau = each \
+                 segment's length (extrapolated beyond half its length along the power law of its \
+                 last decade of taus), pooled as sigma_b^2 = sum_j (n_j/n)^2 sigma_A^2(T_j), never \
+                 below std/sqrt(n) (its value for white noise)"
+        .to_string();
+    if !white.is_empty() {
+        m += &format!(
+            "; std/sqrt(n) (white noise assumed) for {}, which have no Allan curve",
+            white.join(", ")
+        );
+    }
+    m
 }

@@ -124,10 +124,38 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.output.display()
     );
     for i in &c.imu {
+        let se = i.bias_std_error.unwrap_or([f64::NAN; 3]);
         eprintln!(
-            "  imu{}: bias [{:.6}, {:.6}, {:.6}] {unit}, arw [{:.3e}, {:.3e}, {:.3e}] {angle}/sqrt(s)",
-            i.index, i.bias[0], i.bias[1], i.bias[2], i.arw[0], i.arw[1], i.arw[2]
+            "  imu{}: bias [{:.6} +- {:.1e}, {:.6} +- {:.1e}, {:.6} +- {:.1e}] {unit}, arw [{:.3e}, {:.3e}, {:.3e}] {angle}/sqrt(s)",
+            i.index,
+            i.bias[0],
+            se[0],
+            i.bias[1],
+            se[1],
+            i.bias[2],
+            se[2],
+            i.arw[0],
+            i.arw[1],
+            i.arw[2]
         );
+        if let Some(n) = &i.noise {
+            let terms: Vec<String> = n
+                .terms()
+                .iter()
+                .map(|(name, t)| {
+                    let v = t
+                        .values()
+                        .map(|v| v.map_or("-".to_string(), |v| format!("{v:.3e}")));
+                    format!("{name} [{}] {}", v.join(", "), t.unit)
+                })
+                .collect();
+            eprintln!(
+                "        {} ({:.1} % intervals in the file; - = not supported by the data): {}",
+                n.method,
+                100.0 * n.confidence,
+                terms.join(", ")
+            );
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
