@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The whole test suite, from a fresh machine: installs what it needs, then runs
-# fmt, clippy, the host tests, the no_std build of the core for a Cortex-M3,
-# the firmware self-test under QEMU and the peer-comparison tests.
+# fmt, clippy, the docs (rustdoc warnings are errors), the host tests, the no_std
+# build of the core for a Cortex-M3, the firmware self-test under QEMU and the
+# peer-comparison tests.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$(pwd)
@@ -23,6 +24,9 @@ cargo fmt --all -- --check
 
 say "cargo clippy (all targets, warnings are errors)"
 cargo clippy --workspace --all-targets -- -D warnings
+
+say "cargo doc (warnings are errors)"
+RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
 say "cargo test (workspace)"
 cargo test --workspace --release

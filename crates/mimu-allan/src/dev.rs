@@ -3,16 +3,19 @@
 //! All kernels take phase (angle) samples `x[0..np]` spaced by `tau0` and an averaging factor `m`
 //! (tau = m tau0). Definitions follow NIST SP 1065 (Riley 2008), whose equation numbers are given:
 //!
-//! - ADEV (eq 7), non-overlapping:  sigma^2 = sum_{i = 0, m, 2m, ..} (x[i+2m] - 2x[i+m] + x[i])^2 / (2 n tau^2),
-//!   n = floor((np-1)/m) - 1.
-//! - OADEV (eq 11): the same sum over every i, n = np - 2m (the DESIGN.md formula).
-//! - MDEV (eq 14): sigma^2 = sum_j (sum_{i=j}^{j+m-1} x[i+2m] - 2x[i+m] + x[i])^2 / (2 m^2 tau^2 n), n = np - 3m + 1.
-//! - TDEV (eq 15): tau / sqrt(3) * MDEV (same n).
-//! - HDEV (eq 18), non-overlapping third differences: sum (x[i+3m] - 3x[i+2m] + 3x[i+m] - x[i])^2 / (6 n tau^2),
-//!   n = floor((np-1)/m) - 2.
-//! - OHDEV (eq 20): every i, n = np - 3m.
-//! - TOTDEV (eq 25): the OADEV sum over i = 1..np-2 of the series reflected at both ends,
-//!   x*[-j] = 2x[0] - x[j], x*[np-1+j] = 2x[np-1] - x[np-1-j]; n = np - 2.
+//! - ADEV (eq 7), non-overlapping:
+//!   `sigma^2 = sum_{i = 0, m, 2m, ..} (x[i+2m] - 2x[i+m] + x[i])^2 / (2 n tau^2)`,
+//!   `n = floor((np-1)/m) - 1`.
+//! - OADEV (eq 11): the same sum over every i, `n = np - 2m` (the DESIGN.md formula).
+//! - MDEV (eq 14):
+//!   `sigma^2 = sum_j (sum_{i=j}^{j+m-1} x[i+2m] - 2x[i+m] + x[i])^2 / (2 m^2 tau^2 n)`,
+//!   `n = np - 3m + 1`.
+//! - TDEV (eq 15): `tau / sqrt(3) * MDEV` (same n).
+//! - HDEV (eq 18), non-overlapping third differences:
+//!   `sum (x[i+3m] - 3x[i+2m] + 3x[i+m] - x[i])^2 / (6 n tau^2)`, `n = floor((np-1)/m) - 2`.
+//! - OHDEV (eq 20): every i, `n = np - 3m`.
+//! - TOTDEV (eq 25): the OADEV sum over `i = 1..np-2` of the series reflected at both ends,
+//!   `x*[-j] = 2x[0] - x[j]`, `x*[np-1+j] = 2x[np-1] - x[np-1-j]`; `n = np - 2`.
 //!
 //! `n` is the number of terms in the sum, which is Stable32's "#" column.
 use serde::{Deserialize, Serialize};
@@ -248,14 +251,14 @@ pub fn second_diff_sq_sum(x: &[f64], m: usize, n: usize) -> f64 {
 const BLOCK: usize = 2048;
 
 /// Overlapping second- (`order == 2`, OADEV) or third-difference (`order == 3`, OHDEV) sums for
-/// many averaging factors; entry k is the sum over i < np - order * ms[k] (0 when that is empty).
+/// many averaging factors; entry k is the sum over `i < np - order * ms[k]` (0 when that is empty).
 ///
 /// Two schedules, chosen per tau by how far apart its streams lie (`order * m` samples):
-/// - below [`COLUMN_MIN_SPAN`], all such taus share one sweep over the phase array in blocks of
+/// - below `COLUMN_MIN_SPAN` (2^17 samples), all such taus share one sweep over the phase array in blocks of
 ///   2048 samples: the `x[i]` stream comes from L1 for all of them, the other streams of short
 ///   taus from L1 and of mid taus from L2, and second differences go four taus at a time so that
 ///   the four also share the loads of `x[i]`;
-/// - from there on, [`column_walk`] per tau, which reads the array from memory once per tau
+/// - from there on, `column_walk` per tau, which reads the array from memory once per tau
 ///   instead of `order` times.
 ///
 /// Measured on a 24 h, 100 Hz log and 100 log-spaced taus (`bench/allan/run.sh`): 0.16 s for

@@ -26,14 +26,14 @@ use crate::table::{TableOptions, TableReader, TimeSource};
 pub struct ReadOptions {
     /// Overrides the gyro unit the file states (or the format's default).
     pub gyro_unit: Option<GyroUnit>,
-    /// Sample rate [Hz]: needed by sample-index logs; sets the grid of per-IMU logs.
+    /// Sample rate \[Hz\]: needed by sample-index logs; sets the grid of per-IMU logs.
     pub rate_hz: Option<f64>,
-    /// Largest gap [s] between two samples of one IMU that may be interpolated across on the grid
+    /// Largest gap \[s\] between two samples of one IMU that may be interpolated across on the grid
     /// (default: 2.5 grid periods).
     pub max_gap_s: Option<f64>,
     /// The unit of a CSV's time column, overriding the header and the values.
     pub time_unit: Option<TimeUnit>,
-    /// Largest difference [s] between the stamps of the IMUs of one frame for them to count as
+    /// Largest difference \[s\] between the stamps of the IMUs of one frame for them to count as
     /// sharing stamps (taken as they are, no grid); default [`crate::merge::DEFAULT_SYNC_TOLERANCE`]
     /// of the median sample interval.
     pub sync_tolerance_s: Option<f64>,

@@ -57,9 +57,9 @@ pub enum Reason {
     /// A time stamp not after the previous one.
     #[error("time {t_s} s is not after the previous time {previous_s} s (time must increase)")]
     NonMonotonicTime {
-        /// Previous time stamp [s].
+        /// Previous time stamp \[s\].
         previous_s: f64,
-        /// This time stamp [s].
+        /// This time stamp \[s\].
         t_s: f64,
     },
     /// A file with nothing in it.
@@ -126,9 +126,9 @@ pub enum Reason {
         topic: String,
         /// 1-based index of the message within the topic.
         message: u64,
-        /// The stamp of the message before [ns].
+        /// The stamp of the message before \[ns\].
         previous_ns: i64,
-        /// The stamp of this message [ns].
+        /// The stamp of this message \[ns\].
         t_ns: i64,
     },
 }

@@ -132,7 +132,7 @@ pub struct LogMeta {
     pub gyro_unit: GyroUnit,
     /// Unit of the accelerometer values, if there are any.
     pub accel_unit: Option<AccelUnit>,
-    /// Nominal sample rate [Hz], if the log states it (or it was set on the grid).
+    /// Nominal sample rate \[Hz\], if the log states it (or it was set on the grid).
     pub nominal_rate_hz: Option<f64>,
     /// A name per IMU (file name, topic, `imu0`, ...).
     pub imu_names: Vec<String>,
@@ -152,7 +152,7 @@ impl LogMeta {
 /// One time step of the array. Buffers are reused from frame to frame (no allocation per frame).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Frame {
-    /// Time stamp [ns], exactly as the log has it (seconds are derived only for output).
+    /// Time stamp \[ns\], exactly as the log has it (seconds are derived only for output).
     pub t_ns: i64,
     /// Angular rate per IMU `[x, y, z]` in [`LogMeta::gyro_unit`], sensor frame.
     pub gyro: Vec<[f64; 3]>,
@@ -163,7 +163,7 @@ pub struct Frame {
 }
 
 impl Frame {
-    /// Time [s] (from [`Frame::t_ns`]; near a Unix epoch an `f64` resolves only 0.24 us, so take
+    /// Time \[s\] (from [`Frame::t_ns`]; near a Unix epoch an `f64` resolves only 0.24 us, so take
     /// differences of `t_ns` where that matters).
     pub fn t_s(&self) -> f64 {
         self.t_ns as f64 * 1e-9
@@ -211,7 +211,7 @@ pub struct ReadStats {
     pub more_warnings: u64,
     /// What each input stream has (messages, intervals, gaps), when the reader joins streams.
     pub streams: Vec<crate::stream_stats::StreamStats>,
-    /// Largest spread of the IMUs' stamps within one frame [ns], when streams sharing stamps
+    /// Largest spread of the IMUs' stamps within one frame \[ns\], when streams sharing stamps
     /// are joined as they are.
     pub max_stamp_spread_ns: Option<i64>,
 }

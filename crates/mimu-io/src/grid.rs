@@ -151,12 +151,12 @@ impl GridReader {
         })
     }
 
-    /// The grid's first time stamp [ns].
+    /// The grid's first time stamp \[ns\].
     pub fn t0_ns(&self) -> i64 {
         self.t0_ns
     }
 
-    /// The gap bound [s].
+    /// The gap bound \[s\].
     pub fn max_gap_s(&self) -> f64 {
         self.max_gap_ns * 1e-9
     }

@@ -23,9 +23,9 @@ pub struct KalibrImu {
     pub gyroscope_noise_density: Option<f64>,
     /// Gyro bias random walk [rad/s^2/sqrt(Hz)].
     pub gyroscope_random_walk: Option<f64>,
-    /// Update rate [Hz].
+    /// Update rate \[Hz\].
     pub update_rate_hz: Option<f64>,
-    /// Time offset to the reference IMU [s].
+    /// Time offset to the reference IMU \[s\].
     pub time_offset_s: Option<f64>,
 }
 

@@ -36,7 +36,7 @@ fn linear_reader(file: &File) -> LinearReader {
 /// The ROS 2 schema name of an IMU message.
 pub const IMU_SCHEMA: &str = "sensor_msgs/msg/Imu";
 
-/// Decodes a CDR-encoded `sensor_msgs/msg/Imu` into (stamp [ns], angular velocity, acceleration).
+/// Decodes a CDR-encoded `sensor_msgs/msg/Imu` into (stamp \[ns\], angular velocity, acceleration).
 ///
 /// Layout after the 4-byte encapsulation header: `header.stamp.sec` (i32), `header.stamp.nanosec`
 /// (u32), `header.frame_id` (u32 length with the NUL, bytes), then aligned to 8: orientation

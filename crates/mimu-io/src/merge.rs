@@ -155,7 +155,7 @@ impl MergeReader {
         }
     }
 
-    /// The tolerance [ns].
+    /// The tolerance \[ns\].
     pub fn tolerance_ns(&self) -> i64 {
         self.tol_ns
     }

@@ -108,7 +108,7 @@ pub fn detect(path: &Path) -> Result<Format> {
 /// One file: any format (a per-IMU CSV alone is an array of one; an MCAP, a ROS 2 bag (its
 /// directory, its `metadata.yaml` or one `.db3`) or a ROS 1 bag gives one IMU per IMU topic, or
 /// per topic of [`ReadOptions::topics`]). Several files: one per IMU, each a ROS-style or EuRoC CSV, put on
-/// a common grid (see [`GridReader`]).
+/// a common grid (see [`GridReader`](crate::grid::GridReader)).
 pub fn open_log(paths: &[PathBuf], options: &ReadOptions) -> Result<Box<dyn FrameReader>> {
     let Some(first) = paths.first() else {
         return Err(Error::content(

@@ -19,7 +19,7 @@ pub const START: u8 = 0xAA;
 pub const ACCEL_LSB_PER_G: f64 = 2048.0;
 /// Gyro sensitivity [LSB per deg/s].
 pub const GYRO_LSB_PER_DPS: f64 = 16.4;
-/// Time-stamp clock [Hz].
+/// Time-stamp clock \[Hz\].
 pub const TICK_HZ: f64 = 64e6;
 /// Most IMUs a one-byte length can describe.
 pub const MAX_IMUS: usize = 20;

@@ -11,7 +11,7 @@ use crate::table::TimeSource;
 /// One sample of one IMU.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct ImuSample {
-    /// Time stamp [ns].
+    /// Time stamp \[ns\].
     pub t_ns: i64,
     /// Angular rate `[x, y, z]` in the stream's gyro unit.
     pub gyro: [f64; 3],

@@ -97,7 +97,7 @@ fn record_time_ns(fields: &[Field<'_>]) -> std::result::Result<i64, String> {
     Ok(i64::from((t & 0xffff_ffff) as u32) * 1_000_000_000 + i64::from((t >> 32) as u32))
 }
 
-/// Decodes a ROS 1 `sensor_msgs/Imu` into (stamp [ns], angular velocity, acceleration).
+/// Decodes a ROS 1 `sensor_msgs/Imu` into (stamp \[ns\], angular velocity, acceleration).
 ///
 /// # Examples
 /// ```

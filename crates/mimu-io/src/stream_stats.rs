@@ -13,15 +13,15 @@ pub struct StreamStats {
     pub name: String,
     /// Samples (messages, rows) read.
     pub messages: u64,
-    /// First stamp [ns].
+    /// First stamp \[ns\].
     pub first_ns: Option<i64>,
-    /// Last stamp [ns].
+    /// Last stamp \[ns\].
     pub last_ns: Option<i64>,
-    /// Shortest interval [ns].
+    /// Shortest interval \[ns\].
     pub min_interval_ns: Option<i64>,
-    /// Longest interval [ns].
+    /// Longest interval \[ns\].
     pub max_interval_ns: Option<i64>,
-    /// Median interval [ns] of the first 1024 intervals.
+    /// Median interval \[ns\] of the first 1024 intervals.
     pub median_interval_ns: Option<i64>,
     /// Intervals longer than [`GAP_MEDIANS`] median intervals.
     pub gaps: u64,
@@ -77,7 +77,7 @@ impl StreamStats {
         s
     }
 
-    /// Mean rate [Hz] over the span, from integer stamps.
+    /// Mean rate \[Hz\] over the span, from integer stamps.
     pub fn mean_rate_hz(&self) -> Option<f64> {
         match (self.first_ns, self.last_ns) {
             (Some(a), Some(b)) if b > a && self.messages >= 2 => {
