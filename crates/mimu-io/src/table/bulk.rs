@@ -1,7 +1,7 @@
 //! The rest of a table read in blocks of whole lines parsed on several threads, for readers that
 //! take numeric columns whole (`mimu allan`): the file is read in blocks of [`BLOCK_BYTES`] cut
 //! at line ends, each block is split into rows and parsed by a worker with the table's row
-//! rules ([`super::row`]: cell count, exact time, numbers), and the blocks are handed to the
+//! rules (`row.rs`: cell count, exact time, numbers), and the blocks are handed to the
 //! caller in file order. Every error is the one the streaming reader would give first: its file,
 //! line and reason; the order of stamps is checked inside blocks and across their borders.
 //! Memory: the blocks in flight (two per thread) and what the caller keeps.
@@ -19,7 +19,7 @@ pub const BLOCK_BYTES: usize = 1 << 20;
 /// Rows of one block, in file order.
 #[derive(Debug, Default, Clone, PartialEq)]
 pub struct Block {
-    /// Each row's stamp [ns] (empty without a time column).
+    /// Each row's stamp \[ns\] (empty without a time column).
     pub t_ns: Vec<i64>,
     /// Each row's 1-based line number.
     pub lines: Vec<u64>,
