@@ -4,7 +4,7 @@ use serde::Serialize;
 use crate::AllanError;
 use crate::dev::{Deviation, deviations_at};
 use crate::edf::{DEFAULT_CONFIDENCE, chi2_bounds, edf};
-use crate::noise_id::{NoiseIdMethod, identify};
+use crate::noise_id::{Identifier, NoiseIdMethod};
 use crate::phase::Phase;
 use crate::tau::{TauGrid, resolve_taus};
 
@@ -44,7 +44,9 @@ pub struct Point {
     pub ci_low: f64,
     /// Upper confidence bound.
     pub ci_high: f64,
-    /// Identified power-law noise exponent alpha of S_y(f) ~ f^alpha.
+    /// Identified power-law noise exponent alpha of S_y(f) ~ f^alpha, the same for every
+    /// deviation kind at this tau ([`crate::noise_id::Identifier`]); the edf takes it clamped to
+    /// the kind's range (alpha >= -2 for the Allan kinds, >= -4 for the Hadamard kinds).
     pub alpha: i32,
     /// Equivalent degrees of freedom used for the bounds.
     pub edf: f64,
@@ -105,24 +107,22 @@ pub fn analyze(phase: &Phase, opts: &Options) -> Result<Analysis, AllanError> {
     let np = x.len() as u64;
     let mut curves = Vec::with_capacity(opts.deviations.len());
     let mut dropped = Vec::new();
-    let mut ids: Vec<(u64, u32, i32, NoiseIdMethod)> = Vec::new();
+    // one identification per tau for every kind, with the differences the most demanding needs
+    let dmax = opts
+        .deviations
+        .iter()
+        .map(|d| d.differences())
+        .max()
+        .unwrap_or(2);
+    let mut ids = Identifier::new(x, dmax);
     for &d in &opts.deviations {
         let (ms, drop) = resolve_taus(&opts.taus, d, np, phase.rate_hz());
         dropped.extend(drop);
         let mut points = Vec::with_capacity(ms.len());
-        let mut carried = 0;
         let values = deviations_at(x, phase.tau0_s(), d, &ms);
         for (m, (dev, n)) in ms.into_iter().zip(values) {
-            let dmax = d.differences();
-            let (alpha, method) = match ids.iter().find(|e| e.0 == m && e.1 == dmax) {
-                Some(e) if e.3 != NoiseIdMethod::Carried => (e.2, e.3),
-                _ => {
-                    let r = identify(x, m, dmax, carried);
-                    ids.push((m, dmax, r.0, r.1));
-                    r
-                }
-            };
-            carried = alpha;
+            let (alpha, method) = ids.at(m);
+            // edf clamps alpha to the kind's range (alpha >= 2 - 2d)
             let e = edf(d, alpha, m, np);
             let (lo, hi) = chi2_bounds(dev, e, opts.confidence);
             points.push(Point {
