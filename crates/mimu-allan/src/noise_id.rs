@@ -70,12 +70,19 @@
 //! d), still gives the neighbour's type at some shift ([`NoiseIdMethod::Neighbour`] when that
 //! differs from the tau's own estimate); otherwise the tau's own estimate is taken. A tau between
 //! octaves has the octave below as its neighbour, so the type at a tau does not depend on which
-//! other taus were asked for. With B1 the neighbour is kept when `ln B1` is within
-//! `EVIDENCE_SIGMAS` standard deviations of the neighbour's expected `ln B1(M, mu)`, with
-//! `sd(ln B1) = c / sqrt(M)`, c measured on seeded noise (1000 series per type, M = 10 .. 29:
-//! 0.55-0.63 white PM, 0.59-0.72 flicker PM, 0.97-1.03 white FM, 1.6-2.1 flicker FM, 2.1-3.9
-//! RW FM; the largest is used), or when B1 puts the neighbour's type in the same class (B1 does
-//! not separate white from flicker PM; R(n) with so few averages does not overrule).
+//! other taus were asked for. B1 is treated alike: the neighbour is kept when `ln B1` moved by
+//! up to `EVIDENCE_SIGMAS` standard deviations gives the neighbour's mu class, with
+//! `sd(ln B1) = c / sqrt(M)` under the neighbour's type, c measured on seeded noise (1000 series
+//! per type, M = 10 .. 29: 0.55-0.63 white PM, 0.59-0.72 flicker PM, 0.97-1.03 white FM,
+//! 1.6-2.1 flicker FM, 2.1-3.9 RW FM; the largest is used). B1 does not separate white from
+//! flicker PM, and R(n) over so few averages does not overrule a neighbour of that class.
+//!
+//! Why the boundary and not the neighbour's own expected value: a test "is the measured r1
+//! within 2 standard errors of the neighbour's expected r1" rejects a correct neighbour at 5 %
+//! of the taus and then takes the tau's own estimate, which with few points is the unreliable
+//! one (white FM read as flicker PM at 2.4 % of the taus of an all-m grid, 11 of 260 taus
+//! misread around a white/RW FM crossover, in the prototype). Asking for the boundary to be
+//! 2 standard errors away leaves those at 0.0 % and 0 of 260.
 //!
 //! A real change of type along the curve is still found: once the newer noise dominates, the
 //! old type's r1 is several standard errors away at the taus that still have many points. On
@@ -657,7 +664,6 @@ fn lag1_sums(x: &[f64], m: usize, len: usize, levels: usize) -> ([f64; 4], [f64;
 /// A B1-ratio identification: the type, and what is needed to test a neighbour's type.
 struct B1Id {
     alpha: i32,
-    mu: i32,
     b1: f64,
     averages: f64,
 }
@@ -673,14 +679,11 @@ fn mu_of(alpha: i32) -> i32 {
 }
 
 impl B1Id {
-    /// Whether `alpha` is consistent with this B1: same mu class (B1 does not separate white
-    /// from flicker PM, and R(n) over so few averages does not overrule a neighbour), or `ln B1`
-    /// within [`EVIDENCE_SIGMAS`] standard deviations `c / sqrt(M)` of its expected value.
+    /// Whether `alpha` is consistent with this B1: its mu class is what B1 gives when `ln B1`
+    /// is moved by up to [`EVIDENCE_SIGMAS`] standard deviations `c / sqrt(M)` of `ln B1` under
+    /// that type (the same mu class included: B1 does not separate white from flicker PM, and
+    /// R(n) over so few averages does not overrule a neighbour).
     fn consistent_with(&self, alpha: i32) -> bool {
-        let mu = mu_of(alpha);
-        if mu == self.mu {
-            return true;
-        }
         // sd(ln B1) * sqrt(M), the largest measured over M = 10 .. 29 (module docs)
         let c = match alpha {
             a if a >= 2 => 0.65,
@@ -689,9 +692,26 @@ impl B1Id {
             -1 => 2.1,
             _ => 4.0,
         };
-        let expected = b1_theory(self.averages, mu).ln();
-        (self.b1.ln() - expected).abs() <= EVIDENCE_SIGMAS * c / self.averages.sqrt()
+        let spread = (EVIDENCE_SIGMAS * c / self.averages.sqrt()).exp();
+        let bluer = b1_mu(self.b1 / spread, self.averages);
+        let redder = b1_mu(self.b1 * spread, self.averages);
+        (bluer..=redder).contains(&mu_of(alpha))
     }
+}
+
+/// The Allan-variance tau exponent mu that a B1 ratio over `nn` averages gives: the nearest
+/// of Howe's expected values, geometric midpoints as boundaries.
+fn b1_mu(b1: f64, nn: f64) -> i32 {
+    // mu candidates from white PM (mu = -2) to random walk FM (mu = 1)
+    let mus = [-2i32, -1, 0, 1];
+    for w in mus.windows(2) {
+        let lo = b1_theory(nn, w[0]);
+        let hi = b1_theory(nn, w[1]);
+        if b1 < (lo * hi).sqrt() {
+            return w[0];
+        }
+    }
+    1
 }
 
 /// B1 ratio identification (with R(n) for mu = -2); None when the Allan variance is 0.
@@ -710,17 +730,7 @@ fn b1_alpha(x: &[f64], m: u64) -> Option<B1Id> {
     }
     let b1 = var / avar;
     let nn = blocks as f64;
-    // mu candidates from white PM (mu = -2) to random walk FM (mu = 1)
-    let mus = [-2i32, -1, 0, 1];
-    let mut mu = 1;
-    for w in mus.windows(2) {
-        let lo = b1_theory(nn, w[0]);
-        let hi = b1_theory(nn, w[1]);
-        if b1 < (lo * hi).sqrt() {
-            mu = w[0];
-            break;
-        }
-    }
+    let mu = b1_mu(b1, nn);
     let alpha = match mu {
         -2 => {
             // white PM (alpha 2) or flicker PM (alpha 1): R(n) = MVAR / AVAR
@@ -745,7 +755,6 @@ fn b1_alpha(x: &[f64], m: u64) -> Option<B1Id> {
     };
     Some(B1Id {
         alpha,
-        mu,
         b1,
         averages: nn,
     })
