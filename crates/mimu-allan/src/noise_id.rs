@@ -18,10 +18,11 @@
 //!    systematically, with hundreds of points left (seeded Kasdin-Walter noise, n = 12800):
 //!    - flicker FM at d = 2: `D` is the first difference of m-averaged flicker frequency, whose
 //!      r1 goes from -1/3 (m = 1) to -0.2169 (m >= 32): delta = -0.277, just below the rounding
-//!      boundary -0.25, so scatter reads it as random-walk FM (R&G: 78 % right);
+//!      boundary -0.25, so scatter reads it as random-walk FM (R&G's rounding: 76.2 % of the taus right in
+//!      tests/noise_id.rs, octaves to 100 points, 10 seeds);
 //!    - flicker PM: decimating without averaging aliases its high-frequency part into a white-like
 //!      component (~ ln m against ln N), so at d = 0 its r1 falls from 0.78 (m = 1) to 0.2
-//!      (m = 128, N = 100) and it is read as white PM (R&G: 61 % right);
+//!      (m = 128, N = 100) and it is read as white PM from m = 16 on (R&G's rounding: 62.5 %);
 //!    - random-walk FM at d = 2 has r1 = 1/4 for large m (delta = 0.2), close to the "difference
 //!      again" boundary 0.25 that a Hadamard identification uses.
 //!
@@ -80,17 +81,22 @@
 //! Why the boundary and not the neighbour's own expected value: a test "is the measured r1
 //! within 2 standard errors of the neighbour's expected r1" rejects a correct neighbour at 5 %
 //! of the taus and then takes the tau's own estimate, which with few points is the unreliable
-//! one (white FM read as flicker PM at 2.4 % of the taus of an all-m grid, 11 of 260 taus
-//! misread around a white/RW FM crossover, in the prototype). Asking for the boundary to be
-//! 2 standard errors away leaves those at 0.0 % and 0 of 260.
+//! one (in a numpy prototype of this rule on the same noise: white FM read as flicker PM at
+//! 2.4 % of the taus of an every-third-m grid, 11 of 260 taus misread around a white/RW FM
+//! crossover). Asking for the boundary to be 2 standard errors away left 0.0 % and 0 of 260.
+//! Shifting r1 by 1 standard error instead of 2 let 2-3 % of the flicker and white PM taus
+//! flip; 3 changed nothing on these tests.
 //!
 //! A real change of type along the curve is still found: once the newer noise dominates, the
 //! old type's r1 is several standard errors away at the taus that still have many points. On
-//! white FM plus random-walk FM crossing at m = 64 (2^17 samples), every tau below m = 8 is
-//! white FM and every tau above m = 512 random-walk FM, with flicker FM in between where the
-//! mixture's r1 sits (tests/noise_id.rs).
+//! white FM plus random-walk FM crossing at m = 64 (2^17 samples), every tau up to m = 8 is
+//! white FM and every tau from m = 512 on random-walk FM (30 seeds, 1320 taus, none wrong; the
+//! fixed rounding got 215 wrong), with flicker FM in between where the mixture's r1 sits
+//! (tests/noise_id.rs).
 //!
 //! The passes over the phase array do not allocate.
+use std::collections::BTreeMap;
+
 use crate::dev::{Deviation, deviation_at};
 
 /// Smallest decimated length for the lag-1 autocorrelation method.
@@ -196,7 +202,7 @@ pub fn identify(x: &[f64], m: u64, dmax: u32, neighbour: Option<i32>) -> (i32, N
 pub struct Identifier<'a> {
     x: &'a [f64],
     dmax: u32,
-    known: Vec<(u64, i32, NoiseIdMethod)>,
+    known: BTreeMap<u64, (i32, NoiseIdMethod)>,
 }
 
 impl<'a> Identifier<'a> {
@@ -205,26 +211,26 @@ impl<'a> Identifier<'a> {
         Identifier {
             x,
             dmax,
-            known: Vec::new(),
+            known: BTreeMap::new(),
         }
     }
 
     /// Alpha and method at averaging factor `m` (m = 0 is taken as 1).
     pub fn at(&mut self, m: u64) -> (i32, NoiseIdMethod) {
         let m = m.max(1);
-        if let Some(&(_, a, how)) = self.known.iter().find(|e| e.0 == m) {
-            return (a, how);
+        if let Some(&r) = self.known.get(&m) {
+            return r;
         }
         // the octaves up to the largest power of two <= m, each against the one below
         let top = 1u64 << (63 - m.leading_zeros());
         let mut neighbour = None;
         let mut o = 1u64;
         let last = loop {
-            let r = match self.known.iter().find(|e| e.0 == o) {
-                Some(&(_, a, how)) => (a, how),
+            let r = match self.known.get(&o) {
+                Some(&r) => r,
                 None => {
                     let r = identify(self.x, o, self.dmax, neighbour);
-                    self.known.push((o, r.0, r.1));
+                    self.known.insert(o, r);
                     r
                 }
             };
@@ -239,7 +245,7 @@ impl<'a> Identifier<'a> {
         }
         let neighbour = Some(last.0);
         let r = identify(self.x, m, self.dmax, neighbour);
-        self.known.push((m, r.0, r.1));
+        self.known.insert(m, r);
         r
     }
 }
