@@ -1,5 +1,6 @@
 //! Times the library on a raw little-endian f64 rate file (numpy's `tofile`), for
-//! bench/allan/run.sh: `oadev_speed FILE RATE_HZ TAUS_FILE [--channels K] [--repeat R]`.
+//! bench/allan/run.sh: `oadev_speed FILE RATE_HZ TAUS_FILE [--channels K] [--repeat R]
+//! [--threads T]`.
 //!
 //! Each single-thread figure is the fastest of R runs (default 1), as `timeit` reports, since
 //! on a shared machine a run can only be slowed down by other work, never sped up.
@@ -8,12 +9,16 @@
 //! integration plus the OADEV values at the taus in TAUS_FILE, one per line, one thread: the
 //! same work as `allantools.oadev(y, data_type="freq", taus=...)`), `full_s` (the integration
 //! plus the whole analysis: values, noise identification, edf and bounds, one thread, and the
-//! weighted noise fit), `oadev_cpu_s` (the thread's CPU time for `oadev_s`), and with `--channels K` the time `channels_s` of [`analyze_many`]
-//! on K channels (K copies of the file's data) on all cores.
+//! weighted noise fit), `oadev_cpu_s` (the thread's CPU time for `oadev_s`); `oadev_par_s` and
+//! `full_par_s`, the same as `oadev_s` and `full_s` with the taus spread over `threads` threads
+//! (`--threads T`, default [`mimu_allan::threads::default_threads`]; the rate -> phase
+//! integration stays on one thread); and with `--channels K` the time `channels_s` of
+//! [`analyze_many`] on K channels (K copies of the file's data) on all cores.
 use std::time::Instant;
 
+use mimu_allan::dev::{deviations_at, deviations_at_threads};
 use mimu_allan::fit::{TermUnits, weighted_fit};
-use mimu_allan::{Deviation, Options, Phase, TauGrid, analyze, analyze_many, dev::deviations_at};
+use mimu_allan::{Deviation, Options, Phase, TauGrid, analyze, analyze_many, analyze_threads};
 
 /// CPU time of the calling thread in seconds, from Linux's `/proc/thread-self/schedstat`
 /// (NaN elsewhere): on a shared machine the wall time also counts the time other processes
@@ -47,6 +52,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let channels = flag("--channels", 0)?;
     let repeat = flag("--repeat", 1)?.max(1);
+    let threads = flag("--threads", mimu_allan::threads::default_threads())?.max(1);
     let read = || -> Result<Vec<f64>, Box<dyn std::error::Error>> {
         let bytes = std::fs::read(&args[1])?;
         Ok(bytes
@@ -64,6 +70,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     };
     let (mut phase_s, mut oadev_s, mut oadev_cpu_s, mut full_s) =
         (f64::MAX, f64::MAX, f64::MAX, f64::MAX);
+    let (mut oadev_par_s, mut full_par_s) = (f64::MAX, f64::MAX);
+    let mut same = true;
     let mut values = Vec::new();
     let mut arw = f64::NAN;
     for _ in 0..repeat {
@@ -86,11 +94,29 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         );
         full_s = full_s.min(p_s + t2.elapsed().as_secs_f64());
         arw = fit.arw.value.unwrap_or(f64::NAN);
+        let t3 = Instant::now();
+        let par = deviations_at_threads(
+            phase.samples(),
+            phase.tau0_s(),
+            Deviation::Oadev,
+            &ms,
+            threads,
+        );
+        oadev_par_s = oadev_par_s.min(p_s + t3.elapsed().as_secs_f64());
+        let t4 = Instant::now();
+        let a_par = analyze_threads(&phase, &opts, threads)?;
+        let _ = weighted_fit(
+            &a_par.curves[0].points,
+            0.683,
+            &TermUnits::for_rate_unit("deg/s"),
+        );
+        full_par_s = full_par_s.min(p_s + t4.elapsed().as_secs_f64());
+        same &= par == values && a_par == a;
     }
     drop(y);
     let checksum: f64 = values.iter().map(|v| v.0).sum();
     let mut line = format!(
-        "{{\"samples\": {n}, \"taus\": {}, \"phase_s\": {phase_s:.4}, \"oadev_s\": {oadev_s:.4}, \"oadev_cpu_s\": {oadev_cpu_s:.4}, \"full_s\": {full_s:.4}, \"arw\": {:e}, \"checksum\": {checksum:e}",
+        "{{\"samples\": {n}, \"taus\": {}, \"phase_s\": {phase_s:.4}, \"oadev_s\": {oadev_s:.4}, \"oadev_cpu_s\": {oadev_cpu_s:.4}, \"full_s\": {full_s:.4}, \"oadev_par_s\": {oadev_par_s:.4}, \"full_par_s\": {full_par_s:.4}, \"par_threads\": {threads}, \"par_equal\": {same}, \"arw\": {:e}, \"checksum\": {checksum:e}",
         ms.len(),
         arw
     );

@@ -2,7 +2,7 @@
 use serde::Serialize;
 
 use crate::AllanError;
-use crate::dev::{Deviation, deviations_at};
+use crate::dev::{Deviation, deviations_at_threads};
 use crate::edf::{DEFAULT_CONFIDENCE, chi2_bounds, edf};
 use crate::noise_id::{NoiseIdMethod, identify};
 use crate::phase::Phase;
@@ -80,8 +80,8 @@ impl Analysis {
 }
 
 /// Computes every requested deviation of `phase` on the grid, with noise identification,
-/// Greenhall edf and chi-squared bounds per point. Memory use is the input plus the result:
-/// each tau is one pass over the phase array.
+/// Greenhall edf and chi-squared bounds per point, on one thread ([`analyze_threads`] for
+/// more). Memory use is the input plus the result: each tau is one pass over the phase array.
 ///
 /// Fails when an explicit tau cannot be computed (naming each and why), when no tau fits in
 /// the log, or when the confidence is not in (0, 1).
@@ -98,6 +98,26 @@ impl Analysis {
 /// assert!(p.ci_low < p.dev && p.dev < p.ci_high);
 /// ```
 pub fn analyze(phase: &Phase, opts: &Options) -> Result<Analysis, AllanError> {
+    analyze_threads(phase, opts, 1)
+}
+
+/// [`analyze`] with the deviations' sums spread over up to `threads` threads
+/// ([`deviations_at_threads`]): the same result to the bit. Noise identification, edf and
+/// bounds stay on the calling thread (each tau's noise type may carry over to the next).
+///
+/// # Examples
+/// ```
+/// use mimu_allan::{analyze, analysis::analyze_threads, Options, Phase};
+/// let y: Vec<f64> = (0..20_000).map(|i| ((i * 7919) % 211) as f64 / 211.0 - 0.5).collect();
+/// let phase = Phase::from_rate(y, 100.0).unwrap();
+/// let opts = Options::default();
+/// assert_eq!(analyze_threads(&phase, &opts, 2).unwrap(), analyze(&phase, &opts).unwrap());
+/// ```
+pub fn analyze_threads(
+    phase: &Phase,
+    opts: &Options,
+    threads: usize,
+) -> Result<Analysis, AllanError> {
     if !(opts.confidence > 0.0 && opts.confidence < 1.0) {
         return Err(AllanError::BadConfidence(opts.confidence));
     }
@@ -111,7 +131,7 @@ pub fn analyze(phase: &Phase, opts: &Options) -> Result<Analysis, AllanError> {
         dropped.extend(drop);
         let mut points = Vec::with_capacity(ms.len());
         let mut carried = 0;
-        let values = deviations_at(x, phase.tau0_s(), d, &ms);
+        let values = deviations_at_threads(x, phase.tau0_s(), d, &ms, threads);
         for (m, (dev, n)) in ms.into_iter().zip(values) {
             let dmax = d.differences();
             let (alpha, method) = match ids.iter().find(|e| e.0 == m && e.1 == dmax) {
@@ -161,12 +181,21 @@ pub fn analyze(phase: &Phase, opts: &Options) -> Result<Analysis, AllanError> {
     })
 }
 
-/// Analyses several channels in parallel (one worker per available core, each channel once).
+/// Analyses several channels in parallel on [`crate::threads::default_threads`] threads.
 pub fn analyze_many(phases: &[Phase], opts: &Options) -> Vec<Result<Analysis, AllanError>> {
-    let workers = std::thread::available_parallelism()
-        .map_or(1, |n| n.get())
-        .min(phases.len())
-        .max(1);
+    analyze_many_threads(phases, opts, crate::threads::default_threads())
+}
+
+/// Analyses several channels on up to `threads` threads: one worker per channel up to
+/// `threads` (each channel once), and each worker's channel on `threads / workers` threads
+/// ([`analyze_threads`]), so that one channel alone gets them all.
+pub fn analyze_many_threads(
+    phases: &[Phase],
+    opts: &Options,
+    threads: usize,
+) -> Vec<Result<Analysis, AllanError>> {
+    let workers = threads.min(phases.len()).max(1);
+    let inner = (threads / workers).max(1);
     let next = std::sync::atomic::AtomicUsize::new(0);
     let mut out: Vec<Option<Result<Analysis, AllanError>>> =
         (0..phases.len()).map(|_| None).collect();
@@ -181,7 +210,7 @@ pub fn analyze_many(phases: &[Phase], opts: &Options) -> Vec<Result<Analysis, Al
                     if i >= phases.len() {
                         break;
                     }
-                    let r = analyze(&phases[i], opts);
+                    let r = analyze_threads(&phases[i], opts, inner);
                     if let Ok(mut slot) = slots[i].lock() {
                         *slot = Some(r);
                     }

@@ -193,8 +193,8 @@ pub fn totdev_at_any(x: &[f64], tau0_s: f64, m: u64) -> (f64, u64) {
     (var.max(0.0).sqrt(), n)
 }
 
-/// [`deviation_at`] for many averaging factors at once; OADEV and OHDEV go through the
-/// cache-blocked [`overlapping_sums`], which is several times faster on long logs.
+/// [`deviation_at`] for many averaging factors at once, on one thread; OADEV and OHDEV go
+/// through the cache-blocked [`overlapping_sums`], which is several times faster on long logs.
 ///
 /// # Examples
 /// ```
@@ -208,22 +208,48 @@ pub fn totdev_at_any(x: &[f64], tau0_s: f64, m: u64) -> (f64, u64) {
 /// }
 /// ```
 pub fn deviations_at(x: &[f64], tau0_s: f64, dev: Deviation, ms: &[u64]) -> Vec<(f64, u64)> {
+    deviations_at_threads(x, tau0_s, dev, ms, 1)
+}
+
+/// [`deviations_at`] on up to `threads` threads (see [`crate::threads`]): the same values to
+/// the bit. OADEV and OHDEV through [`overlapping_sums_threads`]; the other deviations tau by
+/// tau, the taus spread over the threads.
+///
+/// # Examples
+/// ```
+/// use mimu_allan::{dev::{deviations_at, deviations_at_threads}, Deviation};
+/// let x: Vec<f64> = (0..300_000u64).map(|i| ((i * 7919) % 1013) as f64).collect();
+/// let ms = [1, 7, 100, 5000, 40_000];
+/// for d in Deviation::ALL {
+///     assert_eq!(deviations_at_threads(&x, 0.01, d, &ms, 2), deviations_at(&x, 0.01, d, &ms));
+/// }
+/// ```
+pub fn deviations_at_threads(
+    x: &[f64],
+    tau0_s: f64,
+    dev: Deviation,
+    ms: &[u64],
+    threads: usize,
+) -> Vec<(f64, u64)> {
+    let np = x.len() as u64;
     let order = match dev {
         Deviation::Oadev => 2,
         Deviation::Ohdev => 3,
         _ => {
-            return ms
-                .iter()
-                .map(|&m| deviation_at(x, tau0_s, dev, m))
-                .collect();
+            let costs: Vec<f64> = ms.iter().map(|&m| dev.terms(np, m) as f64).collect();
+            return crate::threads::map_costed(
+                &costs,
+                threads,
+                || (),
+                |_, i| deviation_at(x, tau0_s, dev, ms[i]),
+            );
         }
     };
-    let np = x.len() as u64;
     let mus: Vec<usize> = ms
         .iter()
         .map(|&m| if dev.terms(np, m) > 0 { m as usize } else { 0 })
         .collect();
-    let sums = overlapping_sums(x, &mus, order);
+    let sums = overlapping_sums_threads(x, &mus, order, threads);
     ms.iter()
         .zip(sums)
         .map(|(&m, s)| {
@@ -238,6 +264,28 @@ pub fn deviations_at(x: &[f64], tau0_s: f64, dev: Deviation, ms: &[u64]) -> Vec<
         .collect()
 }
 
+/// [`totdev_at_any`] at each of `ms`, the taus spread over up to `threads` threads.
+///
+/// # Examples
+/// ```
+/// use mimu_allan::dev::{totdev_at_any, totdevs_at_any};
+/// let x: Vec<f64> = (0..3000).map(|i| ((i * 7919) % 101) as f64).collect();
+/// let ms = [1, 10, 2999, 3000];
+/// let many = totdevs_at_any(&x, 1.0, &ms, 2);
+/// for (k, &m) in ms.iter().enumerate() {
+///     assert_eq!(many[k].1, totdev_at_any(&x, 1.0, m).1);
+/// }
+/// ```
+pub fn totdevs_at_any(x: &[f64], tau0_s: f64, ms: &[u64], threads: usize) -> Vec<(f64, u64)> {
+    let costs = vec![x.len() as f64; ms.len()];
+    crate::threads::map_costed(
+        &costs,
+        threads,
+        || (),
+        |_, i| totdev_at_any(x, tau0_s, ms[i]),
+    )
+}
+
 /// Sum of squared overlapping second differences, `sum_{i<n} (x[i+2m] - 2x[i+m] + x[i])^2`,
 /// through the same SIMD kernels as [`overlapping_sums`].
 pub fn second_diff_sq_sum(x: &[f64], m: usize, n: usize) -> f64 {
@@ -249,6 +297,7 @@ const BLOCK: usize = 2048;
 
 /// Overlapping second- (`order == 2`, OADEV) or third-difference (`order == 3`, OHDEV) sums for
 /// many averaging factors; entry k is the sum over i < np - order * ms[k] (0 when that is empty).
+/// One thread; [`overlapping_sums_threads`] spreads the taus over several, with the same result.
 ///
 /// Two schedules, chosen per tau by how far apart its streams lie (`order * m` samples):
 /// - below [`COLUMN_MIN_SPAN`], all such taus share one sweep over the phase array in blocks of
@@ -264,15 +313,115 @@ const BLOCK: usize = 2048;
 /// The passes run inside `pulp::Arch::dispatch`, so the kernels are compiled for the widest
 /// SIMD the CPU has (AVX-512 where present, else AVX2 + FMA, detected at run time; SSE2 otherwise).
 pub fn overlapping_sums(x: &[f64], ms: &[usize], order: usize) -> Vec<f64> {
-    pulp::Arch::new().dispatch(Sums { x, ms, order })
+    overlapping_sums_threads(x, ms, order, 1)
 }
 
-/// The blocked pass as a `pulp` operation: `with_simd` is inlined into the target-feature
+/// [`overlapping_sums`] on up to `threads` threads, bit for bit the same sums.
+///
+/// The work items are the column walks (one tau each) and the shared sweep cut into groups of
+/// [`SWEEP_CHUNK`] consecutive taus (one sweep over the array per group); they go to the threads
+/// costliest first through [`crate::threads::map_costed`], with the cost of a tau estimated as
+/// its number of terms times [`tau_cost_weight`]. Every tau is summed by the same kernel over
+/// the same blocks in the same order as on one thread (groups start at multiples of four in the
+/// sorted list, so the four-tau kernel pairs the same taus), hence the equality to the bit.
+///
+/// # Examples
+/// ```
+/// use mimu_allan::dev::{overlapping_sums, overlapping_sums_threads};
+/// let x: Vec<f64> = (0..400_000u64).map(|i| ((i * 7919) % 1013) as f64).collect();
+/// let ms = [1, 2, 3, 10, 100, 1000, 30_000, 70_000, 99_000];
+/// for order in [2, 3] {
+///     assert_eq!(overlapping_sums_threads(&x, &ms, order, 2), overlapping_sums(&x, &ms, order));
+/// }
+/// ```
+pub fn overlapping_sums_threads(x: &[f64], ms: &[usize], order: usize, threads: usize) -> Vec<f64> {
+    let np = x.len();
+    let n_of = |m: usize| np.saturating_sub(order * m);
+    let mut idx: Vec<usize> = (0..ms.len())
+        .filter(|&k| ms[k] > 0 && n_of(ms[k]) > 0)
+        .collect();
+    idx.sort_by_key(|&k| ms[k]);
+    let split = idx.partition_point(|&k| order * ms[k] < COLUMN_MIN_SPAN);
+    let (swept, walked) = idx.split_at(split);
+    // one thread: one sweep for all swept taus; several: groups of them (a multiple of 4)
+    let chunk = if threads <= 1 {
+        swept.len().max(1)
+    } else {
+        SWEEP_CHUNK
+    };
+    let items: Vec<Item<'_>> = swept
+        .chunks(chunk)
+        .map(Item::Sweep)
+        .chain(walked.iter().map(|&k| Item::Walk(k)))
+        .collect();
+    let costs: Vec<f64> = items
+        .iter()
+        .map(|item| {
+            item.taus()
+                .iter()
+                .map(|&k| n_of(ms[k]) as f64 * tau_cost_weight(order * ms[k]))
+                .sum()
+        })
+        .collect();
+    let sums = crate::threads::map_costed(&costs, threads, pulp::Arch::new, |arch, i| {
+        arch.dispatch(Sums {
+            x,
+            ms,
+            order,
+            item: items[i],
+        })
+    });
+    let mut out = vec![0.0; ms.len()];
+    for (item, s) in items.iter().zip(sums) {
+        for (&k, v) in item.taus().iter().zip(s) {
+            out[k] = v;
+        }
+    }
+    out
+}
+
+/// Taus per group of the shared sweep when it is spread over threads (a multiple of 4, the
+/// four-tau kernel's width). Each group reads the array once more; measured on 2 cores with a
+/// 24 h, 100 Hz log (`cargo run --release -p mimu-allan --example oadev_speed`), see the README.
+pub const SWEEP_CHUNK: usize = 8;
+
+/// Relative cost of one difference term of a tau whose streams lie `span = order * m` samples
+/// apart (measured on one core, 24 h at 100 Hz, README "Speed"): about 0.13 ns when the streams
+/// come from L1 (span below a block), 0.22 ns from L2, 0.27 ns for a column walk from memory.
+pub fn tau_cost_weight(span: usize) -> f64 {
+    if span < BLOCK {
+        1.0
+    } else if span < COLUMN_MIN_SPAN {
+        1.7
+    } else {
+        2.1
+    }
+}
+
+/// One work item of [`overlapping_sums_threads`]: sorted tau indices that share a sweep, or
+/// one tau's column walk.
+#[derive(Clone, Copy)]
+enum Item<'a> {
+    Sweep(&'a [usize]),
+    Walk(usize),
+}
+
+impl Item<'_> {
+    fn taus(&self) -> &[usize] {
+        match self {
+            Item::Sweep(k) => k,
+            Item::Walk(k) => core::slice::from_ref(k),
+        }
+    }
+}
+
+/// One work item as a `pulp` operation: `with_simd` is inlined into the target-feature
 /// function pulp selects, and the kernels (all `#[inline(always)]`) with it.
 struct Sums<'a> {
     x: &'a [f64],
     ms: &'a [usize],
     order: usize,
+    item: Item<'a>,
 }
 
 impl pulp::WithSimd for Sums<'_> {
@@ -280,7 +429,17 @@ impl pulp::WithSimd for Sums<'_> {
 
     #[inline(always)]
     fn with_simd<S: pulp::Simd>(self, simd: S) -> Vec<f64> {
-        overlapping_sums_inner(simd, self.x, self.ms, self.order)
+        let n_of = |m: usize| self.x.len().saturating_sub(self.order * m);
+        match self.item {
+            Item::Walk(k) => {
+                let m = self.ms[k];
+                vec![column_walk(simd, self.x, m, self.order, n_of(m))]
+            }
+            Item::Sweep(taus) => {
+                let ms: Vec<usize> = taus.iter().map(|&k| self.ms[k]).collect();
+                sweep(simd, self.x, &ms, self.order)
+            }
+        }
     }
 }
 
@@ -470,35 +629,22 @@ fn column_walk<S: pulp::Simd>(simd: S, x: &[f64], m: usize, order: usize, n: usi
     s
 }
 
+/// The shared sweep over the phase array for taus `ms` (ascending, each with at least one
+/// term), in blocks of [`BLOCK`] samples, the shortest tau's range first. A block's `x[i]` stream
+/// is shared by all taus; four taus at a time also share its loads (second differences).
 #[inline(always)]
-fn overlapping_sums_inner<S: pulp::Simd>(
-    simd: S,
-    x: &[f64],
-    ms: &[usize],
-    order: usize,
-) -> Vec<f64> {
+fn sweep<S: pulp::Simd>(simd: S, x: &[f64], ms: &[usize], order: usize) -> Vec<f64> {
     let np = x.len();
-    let mut out = vec![0.0; ms.len()];
     let n_of = |m: usize| np.saturating_sub(order * m);
-    let mut idx: Vec<usize> = (0..ms.len())
-        .filter(|&k| ms[k] > 0 && n_of(ms[k]) > 0)
-        .collect();
-    idx.sort_by_key(|&k| ms[k]);
-    let split = idx.partition_point(|&k| order * ms[k] < COLUMN_MIN_SPAN);
-    let (swept, walked) = idx.split_at(split);
-    for &k in walked {
-        out[k] = column_walk(simd, x, ms[k], order, n_of(ms[k]));
-    }
-    // One sweep in blocks for the rest, the shortest tau's range first. A block's x[i] stream
-    // is shared by all taus; four taus at a time also share its loads (second differences).
-    let nmax = swept.first().map_or(0, |&k| n_of(ms[k]));
+    let mut out = vec![0.0; ms.len()];
+    let nmax = ms.first().map_or(0, |&m| n_of(m));
     let mut lo = 0;
     while lo < nmax {
         let hi = lo + BLOCK;
         let mut j = 0;
-        while j < swept.len() {
-            if order == 2 && j + 4 <= swept.len() && n_of(ms[swept[j + 3]]) >= hi {
-                let q: [usize; 4] = core::array::from_fn(|t| ms[swept[j + t]]);
+        while j < ms.len() {
+            if order == 2 && j + 4 <= ms.len() && n_of(ms[j + 3]) >= hi {
+                let q: [usize; 4] = core::array::from_fn(|t| ms[j + t]);
                 let r = second_diff_simd4(
                     simd,
                     &x[lo..hi],
@@ -506,15 +652,14 @@ fn overlapping_sums_inner<S: pulp::Simd>(
                     core::array::from_fn(|t| &x[lo + 2 * q[t]..hi + 2 * q[t]]),
                 );
                 for t in 0..4 {
-                    out[swept[j + t]] += r[t];
+                    out[j + t] += r[t];
                 }
                 j += 4;
                 continue;
             }
-            let k = swept[j];
-            let h = hi.min(n_of(ms[k]));
+            let h = hi.min(n_of(ms[j]));
             if lo < h {
-                out[k] += diff_block(simd, x, ms[k], order, lo, h);
+                out[j] += diff_block(simd, x, ms[j], order, lo, h);
             }
             j += 1;
         }

@@ -34,9 +34,12 @@ pub mod input;
 pub mod noise_id;
 pub mod phase;
 pub mod tau;
+pub mod threads;
 
-pub use analysis::{Analysis, Curve, Options, Point, analyze, analyze_many};
-pub use dev::{Deviation, deviation_at};
+pub use analysis::{
+    Analysis, Curve, Options, Point, analyze, analyze_many, analyze_many_threads, analyze_threads,
+};
+pub use dev::{Deviation, deviation_at, deviations_at_threads};
 pub use edf::{DEFAULT_CONFIDENCE, chi2_bounds, edf};
 pub use error::AllanError;
 pub use fit::{NoiseTerms, Term, TermUnits};
