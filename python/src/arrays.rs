@@ -53,3 +53,16 @@ pub fn slice<'a>(a: &'a PyReadonlyArray1<'_, f64>) -> PyResult<&'a [f64]> {
 pub fn out<'py, T: numpy::Element>(py: Python<'py>, v: Vec<T>) -> Bound<'py, PyArray1<T>> {
     PyArray1::from_vec(py, v)
 }
+
+/// The `threads` argument of the computing functions: `None` = [`mimu_allan::threads::default_threads`]
+/// (`MIMU_THREADS`, else every core up to 8), else a positive number.
+pub fn threads(threads: Option<i64>) -> PyResult<usize> {
+    match threads {
+        None => Ok(mimu_allan::threads::default_threads()),
+        Some(t) if t > 0 => Ok(usize::try_from(t).unwrap_or(usize::MAX)),
+        Some(t) => Err(Error::value(format!(
+            "threads {t} must be a positive number of threads, or None for all cores"
+        ))
+        .into()),
+    }
+}

@@ -16,7 +16,7 @@
 //! Where the drop-in is stricter than allantools: NaN or infinite samples raise `ValueError`
 //! (allantools trims NaNs at the ends of frequency data and returns NaN otherwise), and when no
 //! tau remains the error is a `ValueError` (allantools prints a warning and raises `UserWarning`).
-use mimu_allan::dev::{deviations_at, totdev_at_any};
+use mimu_allan::dev::{deviations_at_threads, totdevs_at_any};
 use mimu_allan::{AllanError, DataKind, Deviation, Phase};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -154,19 +154,20 @@ pub fn averaging_factors(req: &TauRequest, np: usize, rate: f64) -> Vec<u64> {
     ms
 }
 
-/// The deviation of `x` at each m, with allantools' n, keeping n > 1:
-/// `(taus, devs, errs, ns)`.
+/// The deviation of `x` at each m, with allantools' n, keeping n > 1, the taus spread over up to
+/// `threads` threads: `(taus, devs, errs, ns)`.
 pub fn compute(
     x: &[f64],
     rate: f64,
     dev: Deviation,
     ms: &[u64],
+    threads: usize,
 ) -> (Vec<f64>, Vec<f64>, Vec<f64>, Vec<f64>) {
     let tau0 = 1.0 / rate;
     let values: Vec<(f64, u64)> = if dev == Deviation::Totdev {
-        ms.iter().map(|&m| totdev_at_any(x, tau0, m)).collect()
+        totdevs_at_any(x, tau0, ms, threads)
     } else {
-        deviations_at(x, tau0, dev, ms)
+        deviations_at_threads(x, tau0, dev, ms, threads)
     };
     let mut r = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     for (&m, (d, n)) in ms.iter().zip(values) {
@@ -228,9 +229,11 @@ fn run<'py>(
     data_type: &str,
     taus: Option<&Bound<'py, PyAny>>,
     dev: Deviation,
+    threads: Option<i64>,
 ) -> PyResult<Quad<'py>> {
     let py = data.py();
     let kind = data_kind(data_type)?;
+    let threads = crate::arrays::threads(threads)?;
     check_rate(rate)?;
     let req = tau_request(taus)?;
     let arr = real_1d(data, "data")?;
@@ -265,7 +268,7 @@ fn run<'py>(
             }
         };
         let ms = averaging_factors(&req, x.len(), rate);
-        Ok(compute(x, rate, dev, &ms))
+        Ok(compute(x, rate, dev, &ms, threads))
     })?;
     drop(buffer);
     if result.0.is_empty() {
@@ -301,6 +304,10 @@ macro_rules! allantools_fn {
         #[doc = "taus : None, 'octave', 'decade', 'all', 'log10' or array_like of float"]
         #[doc = "     Averaging times in seconds, as allantools takes them (None = 'octave');"]
         #[doc = "     each becomes m = round(tau * rate), kept when 0 < m < N phase points."]
+        #[doc = "threads : int, optional"]
+        #[doc = "     Threads the taus are spread over (keyword only; None = the MIMU_THREADS"]
+        #[doc = "     environment variable, else every core up to 8). The result is the same on"]
+        #[doc = "     any number of threads, to the bit."]
         #[doc = ""]
         #[doc = "Returns"]
         #[doc = "-------"]
@@ -317,14 +324,15 @@ macro_rules! allantools_fn {
         #[doc = "TypeError"]
         #[doc = "     data that are not real numbers."]
         #[pyfunction]
-        #[pyo3(signature = (data, rate=1.0, data_type="phase", taus=None))]
+        #[pyo3(signature = (data, rate=1.0, data_type="phase", taus=None, *, threads=None))]
         pub fn $name<'py>(
             data: &Bound<'py, PyAny>,
             rate: f64,
             data_type: &str,
             taus: Option<&Bound<'py, PyAny>>,
+            threads: Option<i64>,
         ) -> PyResult<Quad<'py>> {
-            run(data, rate, data_type, taus, $dev)
+            run(data, rate, data_type, taus, $dev, threads)
         }
     };
 }
