@@ -1,15 +1,17 @@
 //! `mimu.allan`: the analysis of `mimu allan` on one channel in memory: every requested
 //! deviation with its term count, noise type alpha, edf and confidence bounds, and for rate data
 //! with OADEV the IEEE 952 noise terms (weighted fit and the paper's slope lines) with intervals
-//! and units. `AllanResult.to_json()` is the channel object of `mimu allan --json` (built here
-//! from `mimu_allan`'s types the same way the CLI builds it) plus the run's `data`, `taus` and
-//! `confidence`.
-use mimu_allan::fit::{self, NoiseTerms as LibTerms, Term as LibTerm, TermUnits};
-use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze};
+//! and units, computed by the library's `mimu::allan_report` (what `mimu allan` runs).
+//! `AllanResult.to_json()` is its channel object of `mimu allan --json`
+//! ([`mimu::allan_report::channel_json`]) plus the run's `data`, `taus` and `confidence`.
+use mimu::allan_report::{self, ChannelResult};
+use mimu_allan::fit::{NoiseTerms as LibTerms, Term as LibTerm};
+use mimu_allan::input::Channel;
+use mimu_allan::{DataKind, Deviation, Options, TauGrid};
 use numpy::PyArray1;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
-use serde_json::{Value, json};
+use serde_json::json;
 
 use crate::arrays::{real_1d, slice};
 use crate::deviations::data_kind;
@@ -209,20 +211,6 @@ impl AllanResult {
     }
 }
 
-fn grid_name(g: &TauGrid) -> String {
-    match g {
-        TauGrid::Octave => "octave".into(),
-        TauGrid::Decade => "decade".into(),
-        TauGrid::All => "all".into(),
-        TauGrid::PerDecade(k) => format!("per-decade:{k}"),
-        TauGrid::Explicit(t) => t
-            .iter()
-            .map(|v| v.to_string())
-            .collect::<Vec<_>>()
-            .join(","),
-    }
-}
-
 /// `taus` as `mimu allan --taus` reads it, or an array of taus in seconds.
 fn tau_grid(taus: &Bound<'_, PyAny>) -> PyResult<TauGrid> {
     if taus.is_instance_of::<PyString>() {
@@ -268,99 +256,6 @@ fn deviation_list(devs: &Bound<'_, PyAny>) -> PyResult<Vec<Deviation>> {
         return Err(Error::value("devs names no deviation").into());
     }
     Ok(v)
-}
-
-fn term_json(t: &LibTerm) -> Value {
-    let mut v = json!({
-        "value": t.value, "unit": t.unit, "ci_low": t.ci_low, "ci_high": t.ci_high, "tau_s": t.tau_s,
-    });
-    if let Some(r) = &t.reason {
-        v["reason"] = json!(r);
-    }
-    v
-}
-
-fn terms_json(n: &LibTerms) -> Value {
-    json!({
-        "method": n.method,
-        "arw": term_json(&n.arw),
-        "bias_instability": term_json(&n.bias_instability),
-        "rrw": term_json(&n.rrw),
-        "quantization": term_json(&n.quantization),
-        "rate_ramp": term_json(&n.rate_ramp),
-    })
-}
-
-/// Everything of one analysed channel.
-struct Computed {
-    analysis: Analysis,
-    fit: Option<(LibTerms, LibTerms)>,
-}
-
-/// The channel JSON of `mimu allan --json` (commands/allan/mod.rs `to_json`), with the run's
-/// `data`, `taus` and `confidence`.
-fn channel_json(
-    c: &Computed,
-    name: &str,
-    unit: &str,
-    samples: usize,
-    kind: DataKind,
-    grid: &TauGrid,
-    ci: f64,
-) -> Value {
-    let mut devs = serde_json::Map::new();
-    for curve in &c.analysis.curves {
-        let pts: Vec<Value> = curve
-            .points
-            .iter()
-            .map(|p| {
-                json!({"m": p.m, "tau_s": p.tau_s, "dev": p.dev, "n": p.n, "ci_low": p.ci_low,
-                       "ci_high": p.ci_high, "alpha": p.alpha, "edf": p.edf, "noise_id": p.noise_id})
-            })
-            .collect();
-        devs.insert(curve.deviation.name().to_string(), Value::Array(pts));
-    }
-    let mut ch = json!({
-        "name": name,
-        "unit": unit,
-        "rate_hz": c.analysis.rate_hz,
-        "samples": samples,
-        "deviations": devs,
-    });
-    match &c.fit {
-        Some((f, s)) => {
-            ch["noise"] = terms_json(f);
-            ch["noise_slope_lines"] = terms_json(s);
-            ch["discrete"] = discrete_json(f, unit, c.analysis.rate_hz);
-        }
-        None => ch["noise"] = json!({"reason": no_terms_reason(kind)}),
-    }
-    ch["data"] = json!(if kind == DataKind::Rate {
-        "rate"
-    } else {
-        "phase"
-    });
-    ch["taus"] = json!(grid_name(grid));
-    ch["confidence"] = json!(ci);
-    ch
-}
-
-fn discrete_json(f: &LibTerms, unit: &str, rate: f64) -> Value {
-    let (w, b) = (f.arw.value, f.rrw.value);
-    json!({
-        "white_noise_sigma": {"value": w.map(|v| fit::discrete(v, 0.0, rate).0), "unit": unit,
-            "note": "per-sample standard deviation of the white rate noise = ARW * sqrt(rate_hz)"},
-        "bias_walk_sigma": {"value": b.map(|v| fit::discrete(0.0, v, rate).1), "unit": unit,
-            "note": "per-sample step of the bias random walk = RRW / sqrt(rate_hz)"},
-    })
-}
-
-fn no_terms_reason(kind: DataKind) -> &'static str {
-    if kind == DataKind::Phase {
-        "noise terms are defined for rate data (--data rate)"
-    } else {
-        "noise terms need oadev in --dev"
-    }
 }
 
 fn curve<'py>(py: Python<'py>, c: &mimu_allan::Curve) -> PyResult<Curve> {
@@ -432,7 +327,7 @@ fn curve<'py>(py: Python<'py>, c: &mimu_allan::Curve) -> PyResult<Curve> {
 ///     NaN or infinite samples, too few samples, a bad rate, ci, data_type, deviation name or
 ///     tau grid, or an explicit tau the data cannot support.
 #[pyfunction]
-#[pyo3(signature = (data, rate, data_type="freq", devs=None, ci=mimu_allan::DEFAULT_CONFIDENCE, taus=None, unit=None, name="value"))]
+#[pyo3(signature = (data, rate, data_type="freq", devs=None, ci=mimu_allan::DEFAULT_CONFIDENCE, taus=None, unit=None, name="value", threads=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn allan<'py>(
     py: Python<'py>,
@@ -444,8 +339,10 @@ pub fn allan<'py>(
     taus: Option<&Bound<'py, PyAny>>,
     unit: Option<&str>,
     name: &str,
+    threads: Option<i64>,
 ) -> PyResult<AllanResult> {
     let kind = data_kind(data_type)?;
+    let threads = crate::arrays::threads(threads)?;
     if !(ci > 0.0 && ci < 1.0) {
         return Err(Error::value(format!("ci {ci} must be between 0 and 1")).into());
     }
@@ -469,35 +366,43 @@ pub fn allan<'py>(
         .to_string();
     let arr = real_1d(data, "data")?;
     let y = slice(&arr)?;
-    let samples = y.len();
     let opts = Options {
         deviations,
         taus: grid.clone(),
         confidence: ci,
     };
-    let computed = py.detach(|| -> Result<Computed, Error> {
-        let phase = Phase::new(y.to_vec(), kind, rate)?;
-        let analysis = analyze(&phase, &opts)?;
-        drop(phase);
-        let units = TermUnits::for_rate_unit(&unit);
-        let fit = match analysis.curve(Deviation::Oadev) {
-            Some(c) if kind == DataKind::Rate => Some((
-                fit::weighted_fit(&c.points, ci, &units),
-                fit::slope_lines(&c.points, &units),
-            )),
-            _ => None,
+    let channel_unit = unit.clone();
+    let result = py.detach(move || -> Result<ChannelResult, Error> {
+        // the one copy: the phase the analysis owns (rate data are integrated in place there)
+        let channel = Channel {
+            name: name.to_string(),
+            unit: Some(channel_unit.clone()),
+            assumed_unit: None,
+            samples: y.to_vec(),
         };
-        Ok(Computed { analysis, fit })
+        // errors name the channel, as the CLI's do ("channel 'value': sample 3 is NaN, ...")
+        let mut results = allan_report::analyze_threads(
+            vec![(channel, channel_unit, rate)],
+            kind,
+            &opts,
+            threads,
+        )?;
+        results
+            .pop()
+            .ok_or_else(|| Error::value("the analysis returned no channel"))
     })?;
-    let json = channel_json(&computed, name, &unit, samples, kind, &grid, ci);
+    let mut json = allan_report::channel_json(&result, kind);
+    json["data"] = json!(allan_report::data_name(kind));
+    json["taus"] = json!(grid.name());
+    json["confidence"] = json!(ci);
     let text = serde_json::to_string_pretty(&json)
         .map_err(|e| Error::value(format!("cannot write the result as JSON: {e}")))?;
     let curves = PyDict::new(py);
-    for c in &computed.analysis.curves {
+    for c in &result.analysis.curves {
         curves.set_item(c.deviation.name(), Py::new(py, curve(py, c)?)?)?;
     }
-    let (noise, slope, discrete) = match &computed.fit {
-        Some((f, s)) => {
+    let (noise, slope, discrete) = match (&result.fit, &result.slope) {
+        (Some(f), Some(s)) => {
             let d = py
                 .import("json")?
                 .call_method1("loads", (json["discrete"].to_string(),))?
@@ -509,27 +414,22 @@ pub fn allan<'py>(
                 Some(d),
             )
         }
-        None => (None, None, None),
+        _ => (None, None, None),
     };
     Ok(AllanResult {
         name: name.to_string(),
         unit,
-        rate_hz: computed.analysis.rate_hz,
-        samples,
-        phase_points: computed.analysis.phase_points,
-        data_type: if kind == DataKind::Rate {
-            "rate"
-        } else {
-            "phase"
-        }
-        .to_string(),
-        taus: grid_name(&grid),
+        rate_hz: result.analysis.rate_hz,
+        samples: result.samples,
+        phase_points: result.analysis.phase_points,
+        data_type: allan_report::data_name(kind).to_string(),
+        taus: grid.name(),
         confidence: ci,
         deviations: curves.unbind(),
-        noise_reason: computed
-            .fit
+        noise_reason: noise
             .is_none()
-            .then(|| no_terms_reason(kind).to_string()),
+            .then(|| json["noise"]["reason"].as_str().map(str::to_string))
+            .flatten(),
         noise,
         noise_slope_lines: slope,
         discrete,

@@ -3,7 +3,9 @@
 //! Every error of the binding is an [`Error`]; `From<Error> for PyErr` picks the exception:
 //! `ValueError` for bad data or arguments (and file content that cannot be read), `TypeError`
 //! for an argument of the wrong type, `FileNotFoundError` / `PermissionError` / `OSError` for
-//! what the operating system refused. The message is the library's own, the one the CLI prints.
+//! what the operating system refused. The message is the library's own, the one the CLI prints
+//! (`mimu::Error` is taken apart into the sub-crates' errors it wraps, so a file the library
+//! could not open is an `OSError` whichever procedure opened it).
 use mimu_allan::AllanError;
 use pyo3::PyErr;
 use pyo3::exceptions::{
@@ -14,6 +16,9 @@ use pyo3::exceptions::{
 /// An error of the binding, with the library error it came from.
 #[derive(Debug)]
 pub enum Error {
+    /// A procedure of the `mimu` library (calibration, the pipeline, the Allan report) failed;
+    /// its sub-crates' errors are mapped as they are.
+    Lib(mimu::Error),
     /// An Allan analysis refused the data or the arguments.
     Allan(AllanError),
     /// A log could not be read.
@@ -46,6 +51,17 @@ impl Error {
 impl From<AllanError> for Error {
     fn from(e: AllanError) -> Self {
         Error::Allan(e)
+    }
+}
+
+impl From<mimu::Error> for Error {
+    fn from(e: mimu::Error) -> Self {
+        match e {
+            mimu::Error::Io(e) => Error::Io(e),
+            mimu::Error::Allan(e) => Error::Allan(e),
+            mimu::Error::Sim(e) => Error::Sim(e),
+            e @ mimu::Error::Invalid(_) => Error::Lib(e),
+        }
     }
 }
 
@@ -95,6 +111,7 @@ impl From<Error> for PyErr {
             }
             Error::Sim(e) => PyValueError::new_err(e.to_string()),
             Error::Ufir(e) => PyValueError::new_err(format!("invalid filter: {e}")),
+            Error::Lib(e) => PyValueError::new_err(e.to_string()),
             Error::Value(m) => PyValueError::new_err(m),
             Error::Type(m) => PyTypeError::new_err(m),
         }

@@ -29,6 +29,30 @@ impl Default for TauGrid {
 }
 
 impl TauGrid {
+    /// The grid as [`TauGrid::parse`] reads it (and `mimu allan --taus` takes it): `octave`,
+    /// `decade`, `all`, `per-decade:K`, or the taus in seconds joined by commas.
+    ///
+    /// # Examples
+    /// ```
+    /// use mimu_allan::TauGrid;
+    /// for g in ["octave", "per-decade:20", "0.01,0.5,10"] {
+    ///     assert_eq!(TauGrid::parse(g).unwrap().name(), g);
+    /// }
+    /// ```
+    pub fn name(&self) -> String {
+        match self {
+            TauGrid::Octave => "octave".into(),
+            TauGrid::Decade => "decade".into(),
+            TauGrid::All => "all".into(),
+            TauGrid::PerDecade(k) => format!("per-decade:{k}"),
+            TauGrid::Explicit(t) => t
+                .iter()
+                .map(|v| v.to_string())
+                .collect::<Vec<_>>()
+                .join(","),
+        }
+    }
+
     /// Parses `octave`, `decade`, `all`, `per-decade:K` or a comma-separated list of taus in seconds.
     pub fn parse(s: &str) -> Option<TauGrid> {
         let s = s.trim();

@@ -6,7 +6,7 @@ use std::path::Path;
 
 use mimu_allan::fit::{self, NoiseTerms, Term, TermUnits};
 use mimu_allan::input::Channel;
-use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many};
+use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many_threads};
 use serde_json::{Value, json};
 
 use crate::error::{Error, Result, fail};
@@ -14,10 +14,28 @@ use crate::plot::allan::AllanSeries;
 
 /// Analyses `channels` (each with its unit resolved and its rate) with `options`; `data` says
 /// whether they are rates or phases. The OADEV of rate data also gets both noise-term fits.
+/// Runs on [`mimu_allan::threads::default_threads`] threads ([`analyze_threads`]).
 pub fn analyze(
     channels: Vec<(Channel, String, f64)>,
     data: DataKind,
     options: &Options,
+) -> Result<Vec<ChannelResult>> {
+    analyze_threads(
+        channels,
+        data,
+        options,
+        mimu_allan::threads::default_threads(),
+    )
+}
+
+/// [`analyze`] on up to `threads` threads (channels side by side, and the taus of one channel
+/// spread over the threads a channel gets: [`mimu_allan::analyze_many_threads`]); the result
+/// is the same on any number of threads.
+pub fn analyze_threads(
+    channels: Vec<(Channel, String, f64)>,
+    data: DataKind,
+    options: &Options,
+    threads: usize,
 ) -> Result<Vec<ChannelResult>> {
     let mut names = Vec::new();
     let mut phases = Vec::new();
@@ -28,7 +46,7 @@ pub fn analyze(
         names.push((ch.name, unit, samples));
         phases.push(phase);
     }
-    let analyses = analyze_many(&phases, options);
+    let analyses = analyze_many_threads(&phases, options, threads);
     drop(phases);
     let mut results = Vec::new();
     for ((name, unit, samples), a) in names.into_iter().zip(analyses) {
@@ -135,21 +153,9 @@ pub fn file_name(p: &Path) -> String {
     )
 }
 
-fn grid_name(g: &TauGrid) -> String {
-    match g {
-        TauGrid::Octave => "octave".into(),
-        TauGrid::Decade => "decade".into(),
-        TauGrid::All => "all".into(),
-        TauGrid::PerDecade(k) => format!("per-decade:{k}"),
-        TauGrid::Explicit(t) => t
-            .iter()
-            .map(|v| v.to_string())
-            .collect::<Vec<_>>()
-            .join(","),
-    }
-}
-
-fn term_json(t: &Term) -> Value {
+/// One noise term as JSON: `{"value", "unit", "ci_low", "ci_high", "tau_s"}` and `"reason"`
+/// when there is one (values `null` where there are none).
+pub fn term_json(t: &Term) -> Value {
     let mut v = json!({
         "value": t.value, "unit": t.unit, "ci_low": t.ci_low, "ci_high": t.ci_high, "tau_s": t.tau_s,
     });
@@ -159,7 +165,9 @@ fn term_json(t: &Term) -> Value {
     v
 }
 
-fn terms_json(n: &NoiseTerms) -> Value {
+/// The five noise terms of one method as JSON: `{"method", "arw", "bias_instability", "rrw",
+/// "quantization", "rate_ramp"}`, each a [`term_json`].
+pub fn terms_json(n: &NoiseTerms) -> Value {
     json!({
         "method": n.method,
         "arw": term_json(&n.arw),
@@ -170,62 +178,75 @@ fn terms_json(n: &NoiseTerms) -> Value {
     })
 }
 
-/// The results as the JSON document of `mimu allan --json`.
-pub fn to_json(results: &[ChannelResult], args: &Settings) -> Value {
-    let channels: Vec<Value> = results
-        .iter()
-        .map(|r| {
-            let mut devs = serde_json::Map::new();
-            for c in &r.analysis.curves {
-                let pts: Vec<Value> = c
-                    .points
-                    .iter()
-                    .map(|p| {
-                        json!({"m": p.m, "tau_s": p.tau_s, "dev": p.dev, "n": p.n, "ci_low": p.ci_low,
-                               "ci_high": p.ci_high, "alpha": p.alpha, "edf": p.edf, "noise_id": p.noise_id})
-                    })
-                    .collect();
-                devs.insert(c.deviation.name().to_string(), Value::Array(pts));
-            }
-            let mut ch = json!({
-                "name": r.name,
-                "unit": r.unit,
-                "rate_hz": r.analysis.rate_hz,
-                "samples": r.samples,
-                "deviations": devs,
+/// One channel's object of the `mimu allan --json` document: `name`, `unit`, `rate_hz`,
+/// `samples`, `deviations` (per deviation the points `m, tau_s, dev, n, ci_low, ci_high, alpha,
+/// edf, noise_id`), and for rate data with OADEV `noise` and `noise_slope_lines` ([`terms_json`])
+/// and `discrete` (the per-sample white-noise sigma ARW sqrt(fs) and bias-walk step RRW /
+/// sqrt(fs)); otherwise `noise` holds only the reason there are none.
+pub fn channel_json(r: &ChannelResult, data: DataKind) -> Value {
+    let mut devs = serde_json::Map::new();
+    for c in &r.analysis.curves {
+        let pts: Vec<Value> = c
+            .points
+            .iter()
+            .map(|p| {
+                json!({"m": p.m, "tau_s": p.tau_s, "dev": p.dev, "n": p.n, "ci_low": p.ci_low,
+                       "ci_high": p.ci_high, "alpha": p.alpha, "edf": p.edf, "noise_id": p.noise_id})
+            })
+            .collect();
+        devs.insert(c.deviation.name().to_string(), Value::Array(pts));
+    }
+    let mut ch = json!({
+        "name": r.name,
+        "unit": r.unit,
+        "rate_hz": r.analysis.rate_hz,
+        "samples": r.samples,
+        "deviations": devs,
+    });
+    match (&r.fit, &r.slope) {
+        (Some(f), Some(s)) => {
+            ch["noise"] = terms_json(f);
+            ch["noise_slope_lines"] = terms_json(s);
+            let (w, b) = (f.arw.value, f.rrw.value);
+            let rate = r.analysis.rate_hz;
+            ch["discrete"] = json!({
+                "white_noise_sigma": {"value": w.map(|v| fit::discrete(v, 0.0, rate).0), "unit": r.unit,
+                    "note": "per-sample standard deviation of the white rate noise = ARW * sqrt(rate_hz)"},
+                "bias_walk_sigma": {"value": b.map(|v| fit::discrete(0.0, v, rate).1), "unit": r.unit,
+                    "note": "per-sample step of the bias random walk = RRW / sqrt(rate_hz)"},
             });
-            match (&r.fit, &r.slope) {
-                (Some(f), Some(s)) => {
-                    ch["noise"] = terms_json(f);
-                    ch["noise_slope_lines"] = terms_json(s);
-                    let (w, b) = (f.arw.value, f.rrw.value);
-                    let rate = r.analysis.rate_hz;
-                    ch["discrete"] = json!({
-                        "white_noise_sigma": {"value": w.map(|v| fit::discrete(v, 0.0, rate).0), "unit": r.unit,
-                            "note": "per-sample standard deviation of the white rate noise = ARW * sqrt(rate_hz)"},
-                        "bias_walk_sigma": {"value": b.map(|v| fit::discrete(0.0, v, rate).1), "unit": r.unit,
-                            "note": "per-sample step of the bias random walk = RRW / sqrt(rate_hz)"},
-                    });
-                }
-                _ => {
-                    let reason = if args.data == DataKind::Phase {
-                        "noise terms are defined for rate data (--data rate)"
-                    } else {
-                        "noise terms need oadev in --dev"
-                    };
-                    ch["noise"] = json!({"reason": reason});
-                }
-            }
-            ch
-        })
-        .collect();
+        }
+        _ => {
+            let reason = if data == DataKind::Phase {
+                "noise terms are defined for rate data (--data rate)"
+            } else {
+                "noise terms need oadev in --dev"
+            };
+            ch["noise"] = json!({"reason": reason});
+        }
+    }
+    ch
+}
+
+/// The results as the JSON document of `mimu allan --json`: `input`, `data`, `taus`,
+/// `confidence` and `channels` (each a [`channel_json`]).
+pub fn to_json(results: &[ChannelResult], args: &Settings) -> Value {
+    let channels: Vec<Value> = results.iter().map(|r| channel_json(r, args.data)).collect();
     json!({
         "input": args.input,
-        "data": if args.data == DataKind::Rate { "rate" } else { "phase" },
-        "taus": grid_name(&args.taus),
+        "data": data_name(args.data),
+        "taus": args.taus.name(),
         "confidence": args.ci,
         "channels": channels,
     })
+}
+
+/// `rate` or `phase`, as the JSON document and the table say.
+pub fn data_name(data: DataKind) -> &'static str {
+    match data {
+        DataKind::Rate => "rate",
+        DataKind::Phase => "phase",
+    }
 }
 
 fn fmt_tau(t: f64) -> String {
@@ -251,11 +272,7 @@ pub fn table_text(results: &[ChannelResult], args: &Settings) -> String {
             r.unit,
             r.samples,
             r.analysis.rate_hz,
-            if args.data == DataKind::Rate {
-                "rate"
-            } else {
-                "phase"
-            },
+            data_name(args.data),
             args.ci
         );
         for c in &r.analysis.curves {
