@@ -103,3 +103,10 @@ def test_bad_arguments(gyro_rate, kw, exc, message):
 def test_bad_rate(gyro_rate, rate):
     with pytest.raises(ValueError, match="must be a positive number"):
         mimu.allan(gyro_rate, rate)
+
+
+def test_threads_give_the_same_result(gyro_rate):
+    one = mimu.allan(gyro_rate, 100.0, devs="oadev,mdev,ohdev", threads=1).to_dict()
+    assert mimu.allan(gyro_rate, 100.0, devs="oadev,mdev,ohdev", threads=3).to_dict() == one
+    with pytest.raises(ValueError, match="threads 0"):
+        mimu.allan(gyro_rate, 100.0, threads=0)

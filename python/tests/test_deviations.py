@@ -143,3 +143,45 @@ def test_gil_is_released_during_the_computation():
         done.set()
         t.join()
     assert progressed > 1000, progressed
+
+
+@pytest.mark.parametrize("f", [mimu.adev, mimu.oadev, mimu.mdev, mimu.tdev, mimu.hdev,
+                               mimu.ohdev, mimu.totdev], ids=lambda f: f.__name__)
+def test_any_number_of_threads_gives_the_same_numbers_to_the_bit(f):
+    # long enough that the work is spread (over 2^20 terms), taus in every schedule
+    y = np.random.default_rng(5).standard_normal(400_000)
+    taus = np.unique(np.round(np.logspace(0, np.log10(len(y) // 4), 40))) / 100.0
+    one = f(y, rate=100.0, data_type="freq", taus=taus, threads=1)
+    for threads in (2, 3, None):
+        many = f(y, rate=100.0, data_type="freq", taus=taus, threads=threads)
+        for a, b in zip(one, many):
+            np.testing.assert_array_equal(a, b)
+
+
+def test_threads_must_be_positive():
+    for bad in (0, -2):
+        with pytest.raises(ValueError, match="threads .* must be a positive number"):
+            mimu.oadev(np.arange(100.0), threads=bad)
+    with pytest.raises(TypeError):
+        mimu.oadev(np.arange(100.0), threads="all")
+
+
+def test_float64_input_is_read_in_place_without_a_copy():
+    # numpy reports its allocations to tracemalloc: phase data in a contiguous float64 array
+    # allocate nothing of their size; frequency data one phase array (N + 1 points), no copy of
+    # the input; other layouts one conversion (numpy.ascontiguousarray), as documented
+    import tracemalloc
+    x = np.cumsum(np.random.default_rng(1).standard_normal(2_000_000))
+
+    def peak(data, kind):
+        tracemalloc.start()
+        try:
+            mimu.oadev(data, rate=100.0, data_type=kind, taus="octave")
+            return tracemalloc.get_traced_memory()[1] / x.nbytes
+        finally:
+            tracemalloc.stop()
+
+    assert peak(x, "phase") < 0.01
+    assert 0.99 < peak(x, "freq") < 1.01
+    assert 0.99 < peak(x.astype(np.float32), "phase") < 1.01
+    assert 0.99 < peak(x[::-1], "phase") < 1.01
