@@ -103,6 +103,8 @@ pub enum Format {
     OpenShoe,
     /// The mimu firmware's own binary log.
     MimuLog,
+    /// Arrays in memory ([`crate::memory::MemoryLog`]), not a file format: never detected.
+    Memory,
 }
 
 impl fmt::Display for Format {
@@ -117,6 +119,7 @@ impl fmt::Display for Format {
             Format::Ros1Bag => "ROS 1 bag (sensor_msgs/Imu)",
             Format::OpenShoe => "OpenShoe / Osmium MIMU packets",
             Format::MimuLog => "mimu firmware binary log",
+            Format::Memory => "arrays in memory",
         })
     }
 }

@@ -17,7 +17,8 @@
 //! - [`openshoe`]: OpenShoe / Osmium MIMU binary packets (checksum, resync, skipped bytes);
 //! - [`calib`]: the calibration TOML; [`kalibr`] (+ [`yaml`]): Kalibr's imu chain (`T_i_b`),
 //!   [`kalibr_match`]: which chain IMU each log IMU is;
-//! - [`open`]: format detection and [`open_log`].
+//! - [`open`]: format detection and [`open_log`]; [`memory`]: arrays already in memory as a
+//!   frame reader.
 //!
 //! Every error names the file, the line or byte offset and the reason ([`Error`]).
 //!
@@ -45,6 +46,7 @@ pub mod grid;
 pub mod kalibr;
 pub mod kalibr_match;
 pub mod mcap_imu;
+pub mod memory;
 pub mod merge;
 pub mod mimu_log_stream;
 pub mod open;

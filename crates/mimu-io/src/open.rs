@@ -163,6 +163,12 @@ pub fn open_log(paths: &[PathBuf], options: &ReadOptions) -> Result<Box<dyn Fram
                 let streams = ros1_bag::open_topics(first, &options.topics)?;
                 grid(streams, Format::Ros1Bag, options)
             }
+            // detect() never says so; arrays in memory are read by memory::MemoryLog
+            Format::Memory => Err(Error::content(
+                first,
+                Location::File,
+                Reason::UnknownFormat(format.to_string()),
+            )),
         };
     }
     topics_in(Format::RosCsv)?;
