@@ -36,7 +36,7 @@ use mimu_core::chain::FusionChain;
 use mimu_core::fault::FaultEvent;
 use mimu_core::fuse::DiagonalFuser;
 use mimu_core::ufir::PolyConfig;
-use mimu_io::{Calibration, Frame, GyroUnit};
+use mimu_io::{Calibration, Frame, FrameReader, GyroUnit};
 
 use crate::error::{Error, Result, fail};
 use crate::fault_stage::{FaultStage, FaultSummary};
@@ -86,6 +86,19 @@ pub struct PipelineConfig {
     pub kalman: KalmanTuning,
     /// Detect faulty IMUs online and leave them out (`mimu_core::fault`).
     pub fault_tolerant: bool,
+}
+
+/// The pipeline's output over a whole log ([`Pipeline::run`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Fused {
+    /// The time each row estimates [ns] (the frame's stamp, shifted by p / fs for UFIR p != 0).
+    pub t_ns: Vec<i64>,
+    /// The fused body rate per row, the log's gyro unit.
+    pub rate: Vec<[f64; 3]>,
+    /// Frames read (rows are fewer while the filter fills and where no IMU is usable).
+    pub frames: u64,
+    /// Fault events, in order (fault-tolerant pipelines).
+    pub events: Vec<FaultEvent>,
 }
 
 /// The pipeline's state.
@@ -206,6 +219,24 @@ impl Pipeline {
             }
         };
         Ok(rate.map(|r| (frame.t_ns + self.t_shift_ns, r)))
+    }
+
+    /// Runs every frame of `reader` through [`Pipeline::step`] and collects the rows (and the
+    /// fault events): the loop of `mimu fuse`, in memory.
+    pub fn run(&mut self, reader: &mut dyn FrameReader) -> Result<Fused> {
+        let mut frame = Frame::for_meta(reader.meta());
+        let mut out = Fused::default();
+        while reader.next_frame(&mut frame)? {
+            out.frames += 1;
+            if let Some((t_ns, rate)) = self.step(&frame)? {
+                out.t_ns.push(t_ns);
+                out.rate.push(rate);
+            }
+            if self.fault.is_some() {
+                out.events.extend(self.take_events());
+            }
+        }
+        Ok(out)
     }
 
     fn correct(&mut self, raw: &[[f64; 3]]) {
