@@ -13,19 +13,40 @@ _F64 = npt.NDArray[np.float64]
 _Quad = Tuple[_F64, _F64, _F64, _F64]
 _Path = Union[str, "PathLike[str]"]
 
-def adev(data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None) -> _Quad:
+def adev(
+    data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None, *,
+    threads: Optional[int] = None,
+) -> _Quad:
     """Allan deviation (allantools.adev): (taus [s], devs, errs = dev/sqrt(n), ns)."""
-def oadev(data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None) -> _Quad:
+def oadev(
+    data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None, *,
+    threads: Optional[int] = None,
+) -> _Quad:
     """Overlapping Allan deviation (allantools.oadev): (taus [s], devs, errs, ns)."""
-def mdev(data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None) -> _Quad:
+def mdev(
+    data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None, *,
+    threads: Optional[int] = None,
+) -> _Quad:
     """Modified Allan deviation (allantools.mdev): (taus [s], devs, errs, ns)."""
-def tdev(data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None) -> _Quad:
+def tdev(
+    data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None, *,
+    threads: Optional[int] = None,
+) -> _Quad:
     """Time deviation (allantools.tdev), in the phase unit: (taus [s], devs, errs, ns)."""
-def hdev(data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None) -> _Quad:
+def hdev(
+    data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None, *,
+    threads: Optional[int] = None,
+) -> _Quad:
     """Hadamard deviation (allantools.hdev): (taus [s], devs, errs, ns)."""
-def ohdev(data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None) -> _Quad:
+def ohdev(
+    data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None, *,
+    threads: Optional[int] = None,
+) -> _Quad:
     """Overlapping Hadamard deviation (allantools.ohdev): (taus [s], devs, errs, ns)."""
-def totdev(data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None) -> _Quad:
+def totdev(
+    data: _Data, rate: float = 1.0, data_type: str = "phase", taus: _Taus = None, *,
+    threads: Optional[int] = None,
+) -> _Quad:
     """Total deviation (allantools.totdev): (taus [s], devs, errs, ns)."""
 
 class Term:
@@ -89,6 +110,7 @@ def allan(
     taus: Union[None, str, Sequence[float], npt.ArrayLike] = None,
     unit: Optional[str] = None,
     name: str = "value",
+    threads: Optional[int] = None,
 ) -> AllanResult:
     """The analysis of ``mimu allan`` on one channel: deviations with bounds and noise terms."""
 
@@ -125,6 +147,73 @@ def read_log(
     sync_tolerance_s: Optional[float] = None,
 ) -> Log:
     """Reads any log mimu reads (CSV, EuRoC, ROS 1/2 bags, MCAP, mimu binary log, OpenShoe)."""
+
+Calibration = Dict[str, Any]
+"""The calibration file's content: rate_hz, gyro_unit, arw_method, source, imu: [{index, bias,
+arw, rrw, std, samples, name, rotation}] (bias, std in gyro_unit; arw gyro_unit*sqrt(s); rrw
+gyro_unit/sqrt(s); rotation sensor -> body)."""
+
+def calibrate(
+    log: Union[_Path, Sequence[_Path], npt.ArrayLike],
+    *,
+    rate_hz: Optional[float] = None,
+    gyro_unit: Optional[str] = None,
+    static_from_s: Optional[float] = None,
+    static_until_s: Optional[float] = None,
+    sections: Optional[Dict[str, Tuple[int, int]]] = None,
+    kalibr: Optional[_Path] = None,
+    kalibr_imus: Optional[Sequence[str]] = None,
+    kalibr_map: Optional[Dict[str, str]] = None,
+    kalibr_noise: bool = False,
+    t_s: Optional[npt.ArrayLike] = None,
+    valid: Optional[npt.ArrayLike] = None,
+    imu_names: Optional[Sequence[str]] = None,
+    time_unit: Optional[str] = None,
+    topics: Optional[Sequence[str]] = None,
+    max_gap_s: Optional[float] = None,
+    sync_tolerance_s: Optional[float] = None,
+) -> Calibration:
+    """``mimu calibrate`` over a log (path or per-IMU paths) or gyro arrays [frames, imus, 3]
+    (or [frames, 3]; then rate_hz is needed): bias, ARW (Allan deviation at 1 s), RRW per IMU
+    and axis, rotations from a Kalibr chain; the calibration TOML's content as a dict."""
+def read_calibration(path: _Path) -> Calibration:
+    """Reads (and checks) a calibration TOML into the dict ``calibrate`` returns."""
+def write_calibration(calibration: Calibration, path: _Path) -> None:
+    """Writes the dict as the TOML ``mimu calibrate -o`` writes, after the file's checks."""
+
+def fuse(
+    gyro: npt.ArrayLike,
+    calibration: Union[Calibration, _Path],
+    *,
+    rate_hz: float,
+    method: str = "mmse-ufir",
+    K: int = 1,
+    N: int = 30,
+    p: int = 0,
+    fault_tolerant: bool = False,
+    t_s: Optional[npt.ArrayLike] = None,
+    valid: Optional[npt.ArrayLike] = None,
+    gyro_unit: str = "deg/s",
+) -> Tuple[_F64, _F64]:
+    """``mimu fuse`` over arrays [frames, imus, 3]: (t_s [rows], fused body rate [rows, 3]).
+    rate_hz more than 1 % from the calibration's raises ValueError naming both."""
+def fuse_log(
+    log: Union[_Path, Sequence[_Path]],
+    calibration: Union[Calibration, _Path],
+    *,
+    method: str = "mmse-ufir",
+    K: int = 1,
+    N: int = 30,
+    p: int = 0,
+    fault_tolerant: bool = False,
+    gyro_unit: Optional[str] = None,
+    rate_hz: Optional[float] = None,
+    time_unit: Optional[str] = None,
+    topics: Optional[Sequence[str]] = None,
+    max_gap_s: Optional[float] = None,
+    sync_tolerance_s: Optional[float] = None,
+) -> Tuple[_F64, _F64]:
+    """``mimu fuse LOG --calib C``: the same rows as the CLI's CSV (t in the log's seconds)."""
 
 class Ufir:
     """The polynomial UFIR filter: K states (order), horizon N, shift p."""

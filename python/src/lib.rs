@@ -2,6 +2,9 @@
 //! - [`deviations`]: allantools-compatible `adev, oadev, mdev, tdev, hdev, ohdev, totdev`;
 //! - [`allan`]: the full analysis of `mimu allan` (confidence intervals, noise type, noise terms);
 //! - [`logs`]: `read_log`, every format `mimu_io::open_log` reads, as numpy arrays;
+//! - [`calib`]: `calibrate` (`mimu::calibrate`) over a log or arrays, the calibration as a dict,
+//!   `read_calibration` / `write_calibration`;
+//! - [`fuse`]: `fuse` and `fuse_log`, the fusion pipeline (`mimu::pipeline`) over arrays or a log;
 //! - [`ufir`]: the polynomial UFIR filter, offline (time-aligned) and streaming;
 //! - [`sim`]: the seeded array simulator;
 //! - [`errors`]: the one mapping of errors to Python exceptions; [`arrays`]: numpy in and out.
@@ -11,8 +14,10 @@ use pyo3::prelude::*;
 
 pub mod allan;
 pub mod arrays;
+pub mod calib;
 pub mod deviations;
 pub mod errors;
+pub mod fuse;
 pub mod logs;
 pub mod sim;
 pub mod ufir;
@@ -24,6 +29,8 @@ fn _mimu(m: &Bound<'_, PyModule>) -> PyResult<()> {
     deviations::register(m)?;
     allan::register(m)?;
     logs::register(m)?;
+    calib::register(m)?;
+    fuse::register(m)?;
     ufir::register(m)?;
     sim::register(m)?;
     Ok(())

@@ -6,7 +6,7 @@ use mimu_io::{Frame, GyroUnit, LogMeta, ReadOptions, ReadStats, open_log};
 use numpy::ndarray::{Array2, Array3};
 use numpy::{IntoPyArray, PyArray1, PyArray2, PyArray3, PyArrayMethods};
 use pyo3::prelude::*;
-use pyo3::types::PyString;
+use pyo3::types::{PyDict, PyList, PyString};
 
 use crate::errors::Error;
 
@@ -114,8 +114,110 @@ fn read_all(paths: &[PathBuf], options: &ReadOptions) -> Result<Read, Error> {
     Ok(r)
 }
 
+/// The reader options of `read_log` (and of `calibrate` and `fuse_log`, which take the same
+/// keywords), checked: units parsed, rates and times positive.
+pub fn read_options(
+    gyro_unit: Option<&str>,
+    rate_hz: Option<f64>,
+    time_unit: Option<&str>,
+    topics: Option<Vec<String>>,
+    max_gap_s: Option<f64>,
+    sync_tolerance_s: Option<f64>,
+) -> Result<ReadOptions, Error> {
+    let gyro_unit = gyro_unit
+        .map(|u| u.parse::<GyroUnit>().map_err(Error::value))
+        .transpose()?;
+    let time_unit = time_unit
+        .map(|u| {
+            u.parse::<TimeUnit>()
+                .map_err(|e| Error::value(format!("time_unit: {e}")))
+        })
+        .transpose()?;
+    for (name, v) in [
+        ("rate_hz", rate_hz),
+        ("max_gap_s", max_gap_s),
+        ("sync_tolerance_s", sync_tolerance_s),
+    ] {
+        if let Some(v) = v
+            && !(v.is_finite() && v > 0.0)
+        {
+            return Err(Error::value(format!(
+                "{name} {v} must be a positive number"
+            )));
+        }
+    }
+    Ok(ReadOptions {
+        gyro_unit,
+        rate_hz,
+        max_gap_s,
+        time_unit,
+        sync_tolerance_s,
+        topics: topics.unwrap_or_default(),
+    })
+}
+
+/// The keywords of `read_log` beyond `gyro_unit` and `rate_hz`, as `**read_options` of
+/// `calibrate` and `fuse_log` pass them: `time_unit`, `topics`, `max_gap_s`, `sync_tolerance_s`.
+/// Any other key is a `TypeError`, as for a Python function.
+pub fn read_options_kwargs(
+    gyro_unit: Option<&str>,
+    rate_hz: Option<f64>,
+    kwargs: Option<&Bound<'_, PyDict>>,
+    function: &str,
+) -> PyResult<ReadOptions> {
+    let (mut time_unit, mut topics, mut max_gap_s, mut sync_tolerance_s) = (None, None, None, None);
+    if let Some(kw) = kwargs {
+        for (k, v) in kw.iter() {
+            let key: String = k.extract()?;
+            if v.is_none() {
+                continue;
+            }
+            match key.as_str() {
+                "time_unit" => time_unit = Some(v.extract::<String>()?),
+                "topics" => topics = Some(v.extract::<Vec<String>>()?),
+                "max_gap_s" => max_gap_s = Some(v.extract::<f64>()?),
+                "sync_tolerance_s" => sync_tolerance_s = Some(v.extract::<f64>()?),
+                other => {
+                    return Err(pyo3::exceptions::PyTypeError::new_err(format!(
+                        "{function}() got an unexpected keyword argument '{other}' (read options: gyro_unit, rate_hz, time_unit, topics, max_gap_s, sync_tolerance_s)"
+                    )));
+                }
+            }
+        }
+    }
+    Ok(read_options(
+        gyro_unit,
+        rate_hz,
+        time_unit.as_deref(),
+        topics,
+        max_gap_s,
+        sync_tolerance_s,
+    )?)
+}
+
+/// The name of a log for messages and a calibration's `source`, as the CLI gives it: the path,
+/// or the first of several per-IMU files and how many more.
+pub fn display_paths(paths: &[PathBuf]) -> String {
+    match paths {
+        [] => String::new(),
+        [one] => one.display().to_string(),
+        [first, rest @ ..] => format!("{} (+{} more)", first.display(), rest.len()),
+    }
+}
+
+/// Whether `obj` names a log (a path, or a list of paths) rather than holding samples.
+pub fn is_paths(obj: &Bound<'_, PyAny>) -> bool {
+    if obj.is_instance_of::<PyString>() || obj.extract::<PathBuf>().is_ok() {
+        return true;
+    }
+    match obj.cast::<PyList>() {
+        Ok(l) => !l.is_empty() && l.iter().all(|p| p.extract::<PathBuf>().is_ok()),
+        Err(_) => false,
+    }
+}
+
 /// One path or a list of paths (str or os.PathLike).
-fn paths_of(path: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
+pub fn paths_of(path: &Bound<'_, PyAny>) -> PyResult<Vec<PathBuf>> {
     if path.is_instance_of::<PyString>() {
         return Ok(vec![path.extract()?]);
     }
@@ -180,34 +282,14 @@ pub fn read_log(
     sync_tolerance_s: Option<f64>,
 ) -> PyResult<Log> {
     let paths = paths_of(path)?;
-    let gyro_unit = gyro_unit
-        .map(|u| u.parse::<GyroUnit>().map_err(Error::value))
-        .transpose()?;
-    let time_unit = time_unit
-        .map(|u| {
-            u.parse::<TimeUnit>()
-                .map_err(|e| Error::value(format!("time_unit: {e}")))
-        })
-        .transpose()?;
-    for (name, v) in [
-        ("rate_hz", rate_hz),
-        ("max_gap_s", max_gap_s),
-        ("sync_tolerance_s", sync_tolerance_s),
-    ] {
-        if let Some(v) = v
-            && !(v.is_finite() && v > 0.0)
-        {
-            return Err(Error::value(format!("{name} {v} must be a positive number")).into());
-        }
-    }
-    let options = ReadOptions {
+    let options = read_options(
         gyro_unit,
         rate_hz,
-        max_gap_s,
         time_unit,
+        topics,
+        max_gap_s,
         sync_tolerance_s,
-        topics: topics.unwrap_or_default(),
-    };
+    )?;
     let r = py.detach(|| read_all(&paths, &options))?;
     let frames = r.t_ns.len();
     let imus = r.meta.imu_count;
