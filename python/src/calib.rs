@@ -195,6 +195,70 @@ pub fn stamps_ns(obj: &Bound<'_, PyAny>, frames: usize) -> PyResult<Vec<i64>> {
     Ok(t.iter().map(|&s| (s * 1e9).round() as i64).collect())
 }
 
+/// The arrays of an IMU array from Python, converted once: the gyro samples (read in place
+/// when they are a contiguous float64 array), the stamps (integer ns) and validity if given.
+pub struct Arrays<'py> {
+    gyro: PyReadonlyArray1<'py, f64>,
+    /// Number of frames.
+    pub frames: usize,
+    /// Number of IMUs.
+    pub imus: usize,
+    t_ns: Option<Vec<i64>>,
+    valid: Option<PyReadonlyArray1<'py, bool>>,
+}
+
+/// The slices of [`Arrays`], to be read without the GIL.
+pub struct ArraysView<'a> {
+    gyro: &'a [f64],
+    imus: usize,
+    t_ns: Option<&'a [i64]>,
+    valid: Option<&'a [bool]>,
+}
+
+impl<'py> Arrays<'py> {
+    /// `gyro` [frames, imus, 3] or [frames, 3], `t_s` (s) and `valid` [frames, imus], checked
+    /// against each other.
+    pub fn new(
+        gyro: &Bound<'py, PyAny>,
+        t_s: Option<&Bound<'py, PyAny>>,
+        valid: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Self> {
+        let (gyro, frames, imus) = gyro_array(gyro, "gyro")?;
+        Ok(Arrays {
+            gyro,
+            frames,
+            imus,
+            t_ns: t_s.map(|t| stamps_ns(t, frames)).transpose()?,
+            valid: valid.map(|v| valid_array(v, frames, imus)).transpose()?,
+        })
+    }
+
+    /// The slices.
+    pub fn view(&self) -> PyResult<ArraysView<'_>> {
+        let contiguous = |e: numpy::AsSliceError| Error::value(e.to_string());
+        Ok(ArraysView {
+            gyro: self.gyro.as_slice().map_err(contiguous)?,
+            imus: self.imus,
+            t_ns: self.t_ns.as_deref(),
+            valid: self
+                .valid
+                .as_ref()
+                .map(|v| v.as_slice().map_err(contiguous))
+                .transpose()?,
+        })
+    }
+}
+
+impl<'a> ArraysView<'a> {
+    /// The frames as a [`MemoryLog`] at `rate_hz` in `unit`, after the finiteness check.
+    pub fn reader(&self, unit: GyroUnit, rate_hz: f64) -> Result<MemoryLog<'a>, Error> {
+        check_finite(self.gyro, self.imus, self.valid)?;
+        Ok(MemoryLog::new(
+            self.gyro, self.imus, unit, rate_hz, self.t_ns, self.valid,
+        )?)
+    }
+}
+
 /// The first sample that is NaN or infinite in a frame where its IMU is valid, as an error
 /// naming frame, IMU and axis.
 pub fn check_finite(gyro: &[f64], imus: usize, valid: Option<&[bool]>) -> Result<(), Error> {
@@ -393,22 +457,18 @@ pub fn calibrate<'py>(
         }
         let rate_hz = rate_hz.ok_or_else(|| Error::value("arrays need rate_hz (Hz)"))?;
         let unit = gyro_unit_arg(gyro_unit.unwrap_or("deg/s"))?;
-        let (gyro, frames, imus) = gyro_array(log, "gyro")?;
-        let g = gyro.as_slice().map_err(|e| Error::value(e.to_string()))?;
-        let t_ns = t_s.map(|t| stamps_ns(t, frames)).transpose()?;
-        let valid = valid.map(|v| valid_array(v, frames, imus)).transpose()?;
-        let v = valid
-            .as_ref()
-            .map(|v| v.as_slice().map_err(|e| Error::value(e.to_string())))
-            .transpose()?;
+        let arrays = Arrays::new(log, t_s, valid)?;
+        let view = arrays.view()?;
         let options_c = CalibrateOptions {
             selection,
             kalibr,
-            source: format!("arrays ({frames} frames of {imus} IMUs at {rate_hz} Hz)"),
+            source: format!(
+                "arrays ({} frames of {} IMUs at {rate_hz} Hz)",
+                arrays.frames, arrays.imus
+            ),
         };
         py.detach(|| -> Result<_, Error> {
-            check_finite(g, imus, v)?;
-            let mut reader = MemoryLog::new(g, imus, unit, rate_hz, t_ns.as_deref(), v)?;
+            let mut reader = view.reader(unit, rate_hz)?;
             if let Some(names) = imu_names {
                 reader = reader.with_names(names)?;
             }

@@ -8,16 +8,13 @@ use std::path::{Path, PathBuf};
 use mimu::calib_check::{self, LogRate};
 use mimu::pipeline::{Fused, Method, Pipeline, PipelineConfig};
 use mimu_core::ufir::PolyConfig;
-use mimu_io::memory::MemoryLog;
 use mimu_io::{Calibration, FrameReader};
 use numpy::ndarray::Array2;
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::calib::{
-    calibration_arg, check_finite, gyro_array, gyro_unit_arg, stamps_ns, valid_array,
-};
+use crate::calib::{Arrays, calibration_arg, gyro_unit_arg};
 use crate::errors::Error;
 use crate::logs::{display_paths, paths_of, read_options_kwargs};
 
@@ -147,14 +144,8 @@ pub fn fuse<'py>(
         return Err(Error::value(format!("rate_hz {rate_hz} Hz must be a positive number")).into());
     }
     let (calib, calib_path) = calibration_arg(calibration)?;
-    let (gyro, frames, imus) = gyro_array(gyro, "gyro")?;
-    let g = gyro.as_slice().map_err(|e| Error::value(e.to_string()))?;
-    let t_ns = t_s.map(|t| stamps_ns(t, frames)).transpose()?;
-    let valid = valid.map(|v| valid_array(v, frames, imus)).transpose()?;
-    let v = valid
-        .as_ref()
-        .map(|v| v.as_slice().map_err(|e| Error::value(e.to_string())))
-        .transpose()?;
+    let arrays = Arrays::new(gyro, t_s, valid)?;
+    let view = arrays.view()?;
     let note = calib_check::check(
         &calib,
         &calib_path,
@@ -165,8 +156,7 @@ pub fn fuse<'py>(
     .map_err(Error::from)?;
     warn(py, note)?;
     let fused = py.detach(|| -> Result<Fused, Error> {
-        check_finite(g, imus, v)?;
-        let mut reader = MemoryLog::new(g, imus, unit, rate_hz, t_ns.as_deref(), v)?;
+        let mut reader = view.reader(unit, rate_hz)?;
         run(&mut reader, &calib, &calib_path, &config)
     })?;
     output(py, fused)

@@ -1,5 +1,6 @@
 """Shared paths and data of the mimu Python tests."""
 import os
+import threading
 
 import numpy as np
 import pytest
@@ -33,3 +34,25 @@ def gyro_rate():
     rng = np.random.default_rng(2024)
     n = 20_000
     return 0.5 + 0.1 * rng.standard_normal(n) + np.cumsum(rng.standard_normal(n)) * 3e-4
+
+
+def assert_gil_released(work):
+    """Runs `work()` while a Python thread counts: the count moves on only if mimu releases the
+    GIL while it computes."""
+    ticks = []
+    done = threading.Event()
+
+    def count():
+        while not done.is_set():
+            ticks.append(1)
+
+    t = threading.Thread(target=count)
+    t.start()
+    try:
+        start = len(ticks)
+        work()
+        progressed = len(ticks) - start
+    finally:
+        done.set()
+        t.join()
+    assert progressed > 1000, progressed

@@ -4,14 +4,13 @@ tree: target/release/mimu, which scripts/test.d/40-python.sh builds)."""
 import json
 import os
 import subprocess
-import threading
 import warnings
 
 import numpy as np
 import pytest
 
 import mimu
-from conftest import ROOT, data_path
+from conftest import ROOT, assert_gil_released, data_path
 
 MIMU = os.path.join(ROOT, "target", "release", "mimu")
 
@@ -245,22 +244,7 @@ def test_gil_is_released_while_fusing(rest_then_motion):
     sim, _ = rest_then_motion
     c = mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz, static_until_s=60.0)
     g = np.tile(sim.gyro, (10, 1, 1))
-    ticks, done = [], threading.Event()
-
-    def count():
-        while not done.is_set():
-            ticks.append(1)
-
-    th = threading.Thread(target=count)
-    th.start()
-    try:
-        start = len(ticks)
-        mimu.fuse(g, c, rate_hz=sim.rate_hz)
-        progressed = len(ticks) - start
-    finally:
-        done.set()
-        th.join()
-    assert progressed > 1000, progressed
+    assert_gil_released(lambda: mimu.fuse(g, c, rate_hz=sim.rate_hz))
 
 
 # --- errors: Python exceptions with the CLI's messages, never a crash ----------------------

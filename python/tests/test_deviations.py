@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 import mimu
+from conftest import assert_gil_released
 
 DEVS = ["adev", "oadev", "mdev", "tdev", "hdev", "ohdev", "totdev"]
 TAUS = {
@@ -122,27 +123,14 @@ def test_help_explains_units():
 
 def test_gil_is_released_during_the_computation():
     # a Python thread keeps running while mimu computes on another thread
-    import threading
     y = np.random.default_rng(3).standard_normal(2_000_000)
-    ticks = []
-    done = threading.Event()
 
-    def count():
-        while not done.is_set():
-            ticks.append(1)
-
-    t = threading.Thread(target=count)
-    t.start()
-    try:
-        start = len(ticks)
+    def work():
         for _ in range(3):
             mimu.oadev(y, rate=100.0, data_type="freq", taus="octave")
             mimu.mdev(y, rate=100.0, data_type="freq", taus="decade")
-        progressed = len(ticks) - start
-    finally:
-        done.set()
-        t.join()
-    assert progressed > 1000, progressed
+
+    assert_gil_released(work)
 
 
 @pytest.mark.parametrize("f", [mimu.adev, mimu.oadev, mimu.mdev, mimu.tdev, mimu.hdev,
