@@ -5,7 +5,10 @@ included on both sides). Prints both times (wall and CPU), the ratios and mimu's
 against the input as f64; then 12 channels (4 IMUs x 3 axes) on all cores. Called by bench/allan/run.sh.
 
 Single-thread times are the fastest of several runs on each side (allantools 3, mimu 5), as
-timeit reports them: on a shared machine other work can only slow a run down.
+timeit reports them: on a shared machine other work can only slow a run down. mimu is timed on
+one thread and with the taus spread over every core (the same numbers to the bit); allantools
+is numpy on one thread (it has no parallel code; BLAS threads pinned to 1). The load average is
+printed before and after: a figure taken at a load above 1 is not a quiet machine's.
 """
 import json
 import os
@@ -29,7 +32,12 @@ AT_RUNS = 3
 MIMU_RUNS = 5
 
 
+def load():
+    return "load %.2f %.2f %.2f" % os.getloadavg()
+
+
 def main():
+    print(f"before: {load()}; {os.cpu_count()} cores")
     work = tempfile.mkdtemp(prefix="mimu-allan-bench-")
     rng = np.random.default_rng(2024)
     # gyro-like: bias + white (ARW 0.01 deg/sqrt(s)) + bias random walk (RRW 3e-4 deg/s/sqrt(s))
@@ -67,6 +75,11 @@ def main():
           f"CPU {c_at / lib['oadev_cpu_s']:5.1f}x   (integration alone {lib['phase_s']:.3f} s)")
     print(f"mimu-allan from rate + noise ID, edf, bounds, fit (1 thread, best of {MIMU_RUNS}): wall {lib['full_s']:7.3f} s   "
           f"ratio wall {t_at / lib['full_s']:5.1f}x")
+    assert lib["par_equal"], "the threaded result differs from the serial one"
+    print(f"mimu-allan OADEV from rate ({lib['par_threads']} threads, best of {MIMU_RUNS}):      wall {lib['oadev_par_s']:7.3f} s   "
+          f"ratio wall {t_at / lib['oadev_par_s']:5.1f}x (allantools on 1 thread; same numbers to the bit)")
+    print(f"mimu-allan from rate + noise ID, edf, bounds, fit ({lib['par_threads']} threads, best of {MIMU_RUNS}): wall {lib['full_par_s']:7.3f} s   "
+          f"ratio wall {t_at / lib['full_par_s']:5.1f}x")
 
     taus_arg = ",".join(f"{v:.2f}" for v in taus)
     out_json = os.path.join(work, "out.json")
@@ -80,7 +93,7 @@ def main():
     mine = json.load(open(out_json))["channels"][0]["deviations"]["oadev"]
     at = dict(zip(np.round(at_taus * RATE).astype(int), at_dev))
     worst = max(abs(p["dev"] - at[p["m"]]) / at[p["m"]] for p in mine)
-    print(f"mimu allan CLI end to end (parse {os.path.getsize(txt) / 1e6:.0f} MB text, all of the above, JSON):"
+    print(f"mimu allan CLI end to end, all cores (parse {os.path.getsize(txt) / 1e6:.0f} MB text, all of the above, JSON):"
           f" {t_cli:6.3f} s   ratio {t_at / t_cli:6.1f}x")
     print(f"mimu allan CLI peak memory: {rss_kb / 1e3:.1f} MB = {rss_kb * 1e3 / (N * 8):.2f} x the input as f64;"
           f" largest difference from allantools {worst:.1e} relative")
@@ -89,6 +102,7 @@ def main():
           f" ({per_ch:.3f} s per channel; allantools oadev alone would take {12 * t_at:.1f} s)")
     peak_py = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
     print(f"(python side peak memory {peak_py:.0f} MB)")
+    print(f"after: {load()}")
     for f in (raw, txt, taus_file, out_json):
         os.unlink(f)
     os.rmdir(work)

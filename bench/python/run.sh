@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# mimu.oadev against allantools.oadev in one Python process (bench/python/run.py): installs
+# mimu.oadev (threads=1 and all cores) against allantools.oadev (numpy, 1 thread) in one Python
+# process (bench/python/run.py): installs
 # ./python (release build) and allantools into target/pyvenv first.
 set -euo pipefail
 cd "$(dirname "$0")/../.."
