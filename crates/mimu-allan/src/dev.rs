@@ -318,12 +318,22 @@ pub fn overlapping_sums(x: &[f64], ms: &[usize], order: usize) -> Vec<f64> {
 
 /// [`overlapping_sums`] on up to `threads` threads, bit for bit the same sums.
 ///
-/// The work items are the column walks (one tau each) and the shared sweep cut into groups of
-/// [`SWEEP_CHUNK`] consecutive taus (one sweep over the array per group); they go to the threads
-/// costliest first through [`crate::threads::map_costed`], with the cost of a tau estimated as
-/// its number of terms times [`tau_cost_weight`]. Every tau is summed by the same kernel over
-/// the same blocks in the same order as on one thread (groups start at multiples of four in the
-/// sorted list, so the four-tau kernel pairs the same taus), hence the equality to the bit.
+/// The work items are the column walks (one tau each, bound by memory bandwidth) and the shared
+/// sweep (bound by the caches and the arithmetic), cut into [`sweep_groups`] groups of
+/// consecutive taus; they go to the threads in two classes through
+/// [`crate::threads::map_classed`], so that half the threads sweep while the others walk, each
+/// queue costliest first (the cost of a tau estimated as its number of terms times
+/// [`tau_cost_weight`]), and a thread whose queue is empty helps with the other. Every tau is
+/// summed by the same kernel over the same blocks in the same order as on one thread (groups
+/// start at multiples of four in the sorted list, so the four-tau kernel pairs the same taus),
+/// hence the equality to the bit.
+///
+/// Why not more, smaller sweep groups: every group reads the whole array from memory once more
+/// (its farthest stream fetches it, the others find it in L2), and two column walks at once
+/// share the memory bandwidth. On this project's 2-core machine, 24 h at 100 Hz and 100 taus
+/// (`oadev_speed`, best of 7, load about 1): one group 0.135-0.155 s, groups of 24 taus
+/// 0.15-0.16 s, of 16 taus 0.14-0.16 s, of 8 taus 0.15-0.19 s, of 4 taus 0.18 s; one thread
+/// 0.24-0.26 s (the sweep 0.107 s, the 26 column walks 0.153 s).
 ///
 /// # Examples
 /// ```
@@ -343,12 +353,9 @@ pub fn overlapping_sums_threads(x: &[f64], ms: &[usize], order: usize, threads: 
     idx.sort_by_key(|&k| ms[k]);
     let split = idx.partition_point(|&k| order * ms[k] < COLUMN_MIN_SPAN);
     let (swept, walked) = idx.split_at(split);
-    // one thread: one sweep for all swept taus; several: groups of them (a multiple of 4)
-    let chunk = if threads <= 1 {
-        swept.len().max(1)
-    } else {
-        SWEEP_CHUNK
-    };
+    // sweep_groups groups of consecutive swept taus, each a multiple of 4 long but the last
+    let groups = sweep_groups(threads);
+    let chunk = swept.len().div_ceil(groups).next_multiple_of(4).max(4);
     let items: Vec<Item<'_>> = swept
         .chunks(chunk)
         .map(Item::Sweep)
@@ -363,14 +370,19 @@ pub fn overlapping_sums_threads(x: &[f64], ms: &[usize], order: usize, threads: 
                 .sum()
         })
         .collect();
-    let sums = crate::threads::map_costed(&costs, threads, pulp::Arch::new, |arch, i| {
-        arch.dispatch(Sums {
-            x,
-            ms,
-            order,
-            item: items[i],
-        })
-    });
+    let classes: Vec<usize> = items
+        .iter()
+        .map(|item| usize::from(matches!(item, Item::Walk(_))))
+        .collect();
+    let sums =
+        crate::threads::map_classed(&costs, &classes, threads, pulp::Arch::new, |arch, i| {
+            arch.dispatch(Sums {
+                x,
+                ms,
+                order,
+                item: items[i],
+            })
+        });
     let mut out = vec![0.0; ms.len()];
     for (item, s) in items.iter().zip(sums) {
         for (&k, v) in item.taus().iter().zip(s) {
@@ -380,21 +392,27 @@ pub fn overlapping_sums_threads(x: &[f64], ms: &[usize], order: usize, threads: 
     out
 }
 
-/// Taus per group of the shared sweep when it is spread over threads (a multiple of 4, the
-/// four-tau kernel's width). Each group reads the array once more; measured on 2 cores with a
-/// 24 h, 100 Hz log (`cargo run --release -p mimu-allan --example oadev_speed`), see the README.
-pub const SWEEP_CHUNK: usize = 8;
+/// Into how many groups [`overlapping_sums_threads`] cuts the shared sweep on `threads`
+/// threads: one per thread that starts on the sweep, `ceil(threads / 2)`, the others starting
+/// on the column walks.
+pub fn sweep_groups(threads: usize) -> usize {
+    threads.div_ceil(2).max(1)
+}
 
 /// Relative cost of one difference term of a tau whose streams lie `span = order * m` samples
-/// apart (measured on one core, 24 h at 100 Hz, README "Speed"): about 0.13 ns when the streams
-/// come from L1 (span below a block), 0.22 ns from L2, 0.27 ns for a column walk from memory.
+/// apart, for the order in which the threads take the work. Measured on one core of this
+/// project's 2-core machine (24 h at 100 Hz, 100 taus): 0.15 ns when the streams come from L1
+/// (span below a block), 0.20 ns from L2, 0.9 ns for a column walk from memory (about 9 GB/s;
+/// the machine of the README's 2026-12-13 runs read 27 GB/s, 0.27 ns): the ratios depend on the
+/// machine's memory, which is why the walks and the sweep are two classes of work rather than
+/// one list balanced by these numbers.
 pub fn tau_cost_weight(span: usize) -> f64 {
     if span < BLOCK {
         1.0
     } else if span < COLUMN_MIN_SPAN {
-        1.7
+        1.4
     } else {
-        2.1
+        6.0
     }
 }
 
