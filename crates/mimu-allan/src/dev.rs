@@ -300,15 +300,19 @@ const BLOCK: usize = 2048;
 /// One thread; [`overlapping_sums_threads`] spreads the taus over several, with the same result.
 ///
 /// Two schedules, chosen per tau by how far apart its streams lie (`order * m` samples):
-/// - below [`COLUMN_MIN_SPAN`], all such taus share one sweep over the phase array in blocks of
+/// - below [`sweep_span`], all such taus share one sweep over the phase array in blocks of
 ///   2048 samples: the `x[i]` stream comes from L1 for all of them, the other streams of short
-///   taus from L1 and of mid taus from L2, and second differences go four taus at a time so that
-///   the four also share the loads of `x[i]`;
+///   taus from L1, of mid taus from L2 and of long ones from the last-level cache (the sweep's
+///   farthest stream fetches each sample from memory once for all taus), and second
+///   differences go four taus at a time so that the four also share the loads of `x[i]`;
 /// - from there on, [`column_walk`] per tau, which reads the array from memory once per tau
 ///   instead of `order` times.
 ///
 /// Measured on a 24 h, 100 Hz log and 100 log-spaced taus (`bench/allan/run.sh`): 0.16 s for
-/// the second-difference sums, where one sweep for all taus with one tau at a time took 0.20 s.
+/// the second-difference sums on the machine of 2026-12-13, where one sweep for all taus with
+/// one tau at a time took 0.20 s. On this project's machine of 2026-12-17 (memory at about
+/// 9 GB/s a core, 32 MiB of L3; best of 5, load about 1.2): sweeping up to a span of 2^17
+/// (the former fixed bound) 0.245-0.276 s, up to 2^21 = [`sweep_span`] there 0.17-0.22 s.
 ///
 /// The passes run inside `pulp::Arch::dispatch`, so the kernels are compiled for the widest
 /// SIMD the CPU has (AVX-512 where present, else AVX2 + FMA, detected at run time; SSE2 otherwise).
@@ -318,22 +322,20 @@ pub fn overlapping_sums(x: &[f64], ms: &[usize], order: usize) -> Vec<f64> {
 
 /// [`overlapping_sums`] on up to `threads` threads, bit for bit the same sums.
 ///
-/// The work items are the column walks (one tau each, bound by memory bandwidth) and the shared
-/// sweep (bound by the caches and the arithmetic), cut into [`sweep_groups`] groups of
-/// consecutive taus; they go to the threads in two classes through
-/// [`crate::threads::map_classed`], so that half the threads sweep while the others walk, each
-/// queue costliest first (the cost of a tau estimated as its number of terms times
-/// [`tau_cost_weight`]), and a thread whose queue is empty helps with the other. Every tau is
-/// summed by the same kernel over the same blocks in the same order as on one thread (groups
-/// start at multiples of four in the sorted list, so the four-tau kernel pairs the same taus),
-/// hence the equality to the bit.
+/// The work items are the shared sweep, cut into `threads` runs of consecutive taus of about
+/// equal estimated cost (the cost of a tau: its number of terms times [`tau_cost_weight`]), and
+/// the column walks, one tau each; the threads take them costliest first through
+/// [`crate::threads::map_costed`]. Every tau is summed by the same kernel over the same blocks
+/// in the same order as on one thread (runs start at multiples of four in the sorted list, so
+/// the four-tau kernel pairs the same taus), hence the equality to the bit.
 ///
-/// Why not more, smaller sweep groups: every group reads the whole array from memory once more
-/// (its farthest stream fetches it, the others find it in L2), and two column walks at once
-/// share the memory bandwidth. On this project's 2-core machine, 24 h at 100 Hz and 100 taus
-/// (`oadev_speed`, best of 7, load about 1): one group 0.135-0.155 s, groups of 24 taus
-/// 0.15-0.16 s, of 16 taus 0.14-0.16 s, of 8 taus 0.15-0.19 s, of 4 taus 0.18 s; one thread
-/// 0.24-0.26 s (the sweep 0.107 s, the 26 column walks 0.153 s).
+/// Why not more, smaller runs: each one reads the whole array from memory once more (its
+/// farthest stream fetches it, the others find it in the caches). On this project's 2-core
+/// machine (24 h at 100 Hz, 100 taus, `oadev_speed`, best of 5, load 0.7-1.0), two threads:
+/// the sweep in 1 run 0.152-0.158 s, 2 runs 0.092-0.102 s, 3 runs 0.107-0.121 s, 4 runs
+/// 0.092-0.100 s; one thread 0.17-0.19 s. (Before [`sweep_span`] followed the cache, with 74
+/// swept taus and 26 column walks: the sweep in runs of 4/8/16/24 taus 0.18/0.15-0.19/0.14-0.16/
+/// 0.15-0.16 s, in 1 run beside the walks 0.135-0.155 s; one thread 0.24-0.28 s.)
 ///
 /// # Examples
 /// ```
@@ -345,44 +347,37 @@ pub fn overlapping_sums(x: &[f64], ms: &[usize], order: usize) -> Vec<f64> {
 /// }
 /// ```
 pub fn overlapping_sums_threads(x: &[f64], ms: &[usize], order: usize, threads: usize) -> Vec<f64> {
+    sums_with_span(x, ms, order, threads, sweep_span())
+}
+
+/// [`overlapping_sums_threads`] with taus up to `span` swept (the rest walked).
+fn sums_with_span(x: &[f64], ms: &[usize], order: usize, threads: usize, span: usize) -> Vec<f64> {
     let np = x.len();
     let n_of = |m: usize| np.saturating_sub(order * m);
     let mut idx: Vec<usize> = (0..ms.len())
         .filter(|&k| ms[k] > 0 && n_of(ms[k]) > 0)
         .collect();
     idx.sort_by_key(|&k| ms[k]);
-    let split = idx.partition_point(|&k| order * ms[k] < COLUMN_MIN_SPAN);
+    let split = idx.partition_point(|&k| order * ms[k] < span);
     let (swept, walked) = idx.split_at(split);
-    // sweep_groups groups of consecutive swept taus, each a multiple of 4 long but the last
-    let groups = sweep_groups(threads);
-    let chunk = swept.len().div_ceil(groups).next_multiple_of(4).max(4);
-    let items: Vec<Item<'_>> = swept
-        .chunks(chunk)
+    let cost = |k: usize| n_of(ms[k]) as f64 * tau_cost_weight(order * ms[k]);
+    let items: Vec<Item<'_>> = balanced_groups(swept, threads, cost)
+        .into_iter()
         .map(Item::Sweep)
         .chain(walked.iter().map(|&k| Item::Walk(k)))
         .collect();
     let costs: Vec<f64> = items
         .iter()
-        .map(|item| {
-            item.taus()
-                .iter()
-                .map(|&k| n_of(ms[k]) as f64 * tau_cost_weight(order * ms[k]))
-                .sum()
+        .map(|item| item.taus().iter().map(|&k| cost(k)).sum())
+        .collect();
+    let sums = crate::threads::map_costed(&costs, threads, pulp::Arch::new, |arch, i| {
+        arch.dispatch(Sums {
+            x,
+            ms,
+            order,
+            item: items[i],
         })
-        .collect();
-    let classes: Vec<usize> = items
-        .iter()
-        .map(|item| usize::from(matches!(item, Item::Walk(_))))
-        .collect();
-    let sums =
-        crate::threads::map_classed(&costs, &classes, threads, pulp::Arch::new, |arch, i| {
-            arch.dispatch(Sums {
-                x,
-                ms,
-                order,
-                item: items[i],
-            })
-        });
+    });
     let mut out = vec![0.0; ms.len()];
     for (item, s) in items.iter().zip(sums) {
         for (&k, v) in item.taus().iter().zip(s) {
@@ -392,25 +387,40 @@ pub fn overlapping_sums_threads(x: &[f64], ms: &[usize], order: usize, threads: 
     out
 }
 
-/// Into how many groups [`overlapping_sums_threads`] cuts the shared sweep on `threads`
-/// threads: one per thread that starts on the sweep, `ceil(threads / 2)`, the others starting
-/// on the column walks.
-pub fn sweep_groups(threads: usize) -> usize {
-    threads.div_ceil(2).max(1)
+/// `taus` cut into at most `groups` runs of consecutive taus of about equal cost, each run a
+/// multiple of 4 long but the last (so that the four-tau kernel pairs the taus as in one run).
+fn balanced_groups(taus: &[usize], groups: usize, cost: impl Fn(usize) -> f64) -> Vec<&[usize]> {
+    let total: f64 = taus.iter().map(|&k| cost(k)).sum();
+    let mut out = Vec::new();
+    let (mut start, mut acc) = (0, 0.0);
+    for (q, quad) in taus.chunks(4).enumerate() {
+        acc += quad.iter().map(|&k| cost(k)).sum::<f64>();
+        let end = (q * 4 + quad.len()).min(taus.len());
+        if out.len() + 1 < groups && acc >= total * (out.len() + 1) as f64 / groups as f64 {
+            out.push(&taus[start..end]);
+            start = end;
+        }
+    }
+    if start < taus.len() {
+        out.push(&taus[start..]);
+    }
+    out
 }
 
 /// Relative cost of one difference term of a tau whose streams lie `span = order * m` samples
-/// apart, for the order in which the threads take the work. Measured on one core of this
-/// project's 2-core machine (24 h at 100 Hz, 100 taus): 0.15 ns when the streams come from L1
-/// (span below a block), 0.20 ns from L2, 0.9 ns for a column walk from memory (about 9 GB/s;
-/// the machine of the README's 2026-12-13 runs read 27 GB/s, 0.27 ns): the ratios depend on the
-/// machine's memory, which is why the walks and the sweep are two classes of work rather than
-/// one list balanced by these numbers.
+/// apart, to cut the sweep into groups of equal cost and to order the work. Measured on one
+/// core of this project's 2-core machine (24 h at 100 Hz, 100 taus): 0.15 ns when the streams
+/// come from L1 (span below a block), 0.20 ns from L2, about 0.25 ns from L3, 0.9 ns for a
+/// column walk from memory (about 9 GB/s; the machine of the README's 2026-12-13 runs read
+/// 27 GB/s, 0.27 ns). The ratios depend on the machine, so they only order the work and cut
+/// the sweep: the threads take the items from one shared list, whatever each really costs.
 pub fn tau_cost_weight(span: usize) -> f64 {
     if span < BLOCK {
         1.0
     } else if span < COLUMN_MIN_SPAN {
         1.4
+    } else if span < sweep_span() {
+        1.7
     } else {
         6.0
     }
@@ -619,9 +629,57 @@ fn diff_block<S: pulp::Simd>(
     }
 }
 
-/// Taus whose streams lie farther apart than this (`order * m` samples) are summed by
-/// [`column_walk`] instead of a shared sweep: 2^17 samples is 1 MiB of f64, half a usual L2.
+/// The least [`sweep_span`]: 2^17 samples, 1 MiB of f64, what an L2 holds (the bound where the
+/// last-level cache's size is not known).
 const COLUMN_MIN_SPAN: usize = 1 << 17;
+
+/// Taus whose streams lie farther apart than this (`order * m` samples) are summed by
+/// [`column_walk`] instead of the shared sweep: half the last-level cache in samples of f64
+/// (Linux: `/sys/devices/system/cpu/cpu0/cache`, the largest level; 2^21 for 32 MiB of L3),
+/// at least [`COLUMN_MIN_SPAN`], which is also the value where the size cannot be read. Within
+/// it, the sweep's streams come from the caches and each sample from memory once; beyond it a
+/// column walk's one read of the array per tau is the cheaper. Read once per process.
+pub fn sweep_span() -> usize {
+    static SPAN: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
+    *SPAN.get_or_init(|| {
+        last_level_cache_bytes().map_or(COLUMN_MIN_SPAN, |b| (b / 16).max(COLUMN_MIN_SPAN))
+    })
+}
+
+/// The size of the highest-level data or unified cache of cpu0, from Linux's sysfs.
+fn last_level_cache_bytes() -> Option<usize> {
+    let mut best: Option<(u32, usize)> = None;
+    for k in 0..16 {
+        let dir = format!("/sys/devices/system/cpu/cpu0/cache/index{k}");
+        let read = |f: &str| std::fs::read_to_string(format!("{dir}/{f}")).ok();
+        let (Some(level), Some(kind), Some(size)) = (read("level"), read("type"), read("size"))
+        else {
+            continue;
+        };
+        if kind.trim() == "Instruction" {
+            continue;
+        }
+        let size = size.trim();
+        let (digits, unit) = size.split_at(
+            size.find(|c: char| !c.is_ascii_digit())
+                .unwrap_or(size.len()),
+        );
+        let factor = match unit {
+            "" => 1,
+            "K" => 1 << 10,
+            "M" => 1 << 20,
+            "G" => 1 << 30,
+            _ => continue,
+        };
+        let (Ok(level), Ok(n)) = (level.trim().parse::<u32>(), digits.parse::<usize>()) else {
+            continue;
+        };
+        if best.is_none_or(|(l, _)| level > l) {
+            best = Some((level, n * factor));
+        }
+    }
+    best.map(|(_, bytes)| bytes)
+}
 /// Width (samples) of a column of [`column_walk`].
 const COLUMN_WIDTH: usize = 256;
 
@@ -817,6 +875,70 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn threads_and_any_sweep_bound_give_the_serial_sums_and_the_direct_ones() {
+        // the bound moves taus between the sweep and the column walks, whatever this
+        // machine's cache: each schedule on 1..4 threads against one thread and a direct sum
+        let mut s = 12345u64;
+        let mut acc = 0.0;
+        let x: Vec<f64> = (0..600_000)
+            .map(|_| {
+                s = s
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                acc += (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+                acc
+            })
+            .collect();
+        let ms = [
+            1usize, 2, 3, 4, 5, 7, 9, 13, 40, 300, 1024, 1025, 5000, 33_000, 150_000, 199_999,
+        ];
+        for order in [2, 3] {
+            for span in [BLOCK, COLUMN_MIN_SPAN, 1 << 19, 1 << 22] {
+                let one = sums_with_span(&x, &ms, order, 1, span);
+                for threads in 2..=4 {
+                    let par = sums_with_span(&x, &ms, order, threads, span);
+                    assert!(
+                        par.iter()
+                            .zip(&one)
+                            .all(|(a, b)| a.to_bits() == b.to_bits()),
+                        "order {order} span {span} threads {threads}"
+                    );
+                }
+                for (k, &m) in ms.iter().enumerate() {
+                    let direct: f64 = (0..x.len().saturating_sub(order * m))
+                        .map(|i| {
+                            let d = if order == 2 {
+                                x[i + 2 * m] - 2.0 * x[i + m] + x[i]
+                            } else {
+                                x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
+                            };
+                            d * d
+                        })
+                        .sum();
+                    assert!(
+                        (one[k] - direct).abs() <= 1e-11 * direct,
+                        "order {order} span {span} m {m}"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn balanced_groups_cut_at_multiples_of_four_and_cover_every_tau() {
+        let taus: Vec<usize> = (0..23).collect();
+        for groups in 1..6 {
+            let g = balanced_groups(&taus, groups, |k| (k + 1) as f64);
+            assert!(g.len() <= groups && !g.is_empty());
+            assert_eq!(g.concat(), taus);
+            for run in &g[..g.len() - 1] {
+                assert_eq!(run.len() % 4, 0);
+            }
+        }
+        assert!(balanced_groups(&[], 3, |_| 1.0).is_empty());
     }
 
     #[test]

@@ -13,10 +13,10 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 /// The environment variable that sets [`default_threads`] (a positive integer).
 pub const THREADS_ENV: &str = "MIMU_THREADS";
 
-/// The most threads [`default_threads`] gives without [`THREADS_ENV`]. The passes are bound by
-/// memory bandwidth from a few cores on (the long taus read the whole array from memory once
-/// per tau) and a day-long log at ~100 taus has about 40 work items; more threads than that
-/// would only wait. Measured on 2 cores only; the cap is a judgement, not a measurement.
+/// The most threads [`default_threads`] gives without [`THREADS_ENV`]. Every thread's share of
+/// the shared sweep reads the whole array from memory once more, so from a few cores on the
+/// passes are bound by memory bandwidth. Measured on 2 cores only; the cap is a judgement, not
+/// a measurement.
 pub const MAX_DEFAULT_THREADS: usize = 8;
 
 /// Work below this many difference terms (about 0.2 ms) stays on the calling thread: starting
@@ -66,63 +66,28 @@ where
     I: Fn() -> S + Sync,
     W: Fn(&mut S, usize) -> T + Sync,
 {
-    map_classed(costs, &[], threads, init, work)
-}
-
-/// [`map_costed`] with the items in classes (`classes[i]`, 0-based; empty: all in class 0),
-/// one queue per class, each costliest first. Thread w takes from queue `w mod classes` while
-/// it has items, then from the next queues in turn. So work of different kinds runs side by
-/// side: the multi-tau sums put the shared sweep (cache-bound) and the column walks (bound by
-/// memory bandwidth) in two classes, and on two cores one sweeps while the other walks, where
-/// two walks at once would share the memory bandwidth.
-pub fn map_classed<S, T, I, W>(
-    costs: &[f64],
-    classes: &[usize],
-    threads: usize,
-    init: I,
-    work: W,
-) -> Vec<T>
-where
-    T: Send,
-    I: Fn() -> S + Sync,
-    W: Fn(&mut S, usize) -> T + Sync,
-{
     let total: f64 = costs.iter().sum();
     let threads = threads.min(costs.len());
     if threads <= 1 || total < MIN_PARALLEL_TERMS as f64 {
         let mut s = init();
         return (0..costs.len()).map(|i| work(&mut s, i)).collect();
     }
-    let class = |i: usize| classes.get(i).copied().unwrap_or(0);
-    let k = (0..costs.len()).map(class).max().map_or(1, |c| c + 1);
-    let mut queues: Vec<Vec<usize>> = vec![Vec::new(); k];
-    for i in 0..costs.len() {
-        queues[class(i)].push(i);
-    }
-    for q in &mut queues {
-        q.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]).then(a.cmp(&b)));
-    }
-    let next: Vec<AtomicUsize> = (0..k).map(|_| AtomicUsize::new(0)).collect();
-    let run = |w: usize| {
+    let mut order: Vec<usize> = (0..costs.len()).collect();
+    order.sort_by(|&a, &b| costs[b].total_cmp(&costs[a]).then(a.cmp(&b)));
+    let next = AtomicUsize::new(0);
+    let run = || {
         let mut s = init();
         let mut done = Vec::new();
-        'items: loop {
-            for j in 0..k {
-                let q = (w + j) % k;
-                let t = next[q].fetch_add(1, Ordering::Relaxed);
-                if let Some(&i) = queues[q].get(t) {
-                    done.push((i, work(&mut s, i)));
-                    continue 'items;
-                }
-            }
-            break;
+        loop {
+            let j = next.fetch_add(1, Ordering::Relaxed);
+            let Some(&i) = order.get(j) else { break };
+            done.push((i, work(&mut s, i)));
         }
         done
     };
     let parts: Vec<Vec<(usize, T)>> = std::thread::scope(|scope| {
-        let run = &run;
-        let handles: Vec<_> = (1..threads).map(|w| scope.spawn(move || run(w))).collect();
-        let mut parts = vec![run(0)];
+        let handles: Vec<_> = (1..threads).map(|_| scope.spawn(run)).collect();
+        let mut parts = vec![run()];
         for h in handles {
             match h.join() {
                 Ok(p) => parts.push(p),
@@ -162,28 +127,6 @@ mod tests {
         }
         let none: Vec<u8> = map_costed(&[], 4, || (), |_, _| 0);
         assert!(none.is_empty());
-    }
-
-    #[test]
-    fn classes_run_side_by_side_and_every_item_once() {
-        // thread 0 starts on class 0, thread 1 on class 1: both first items wait for each other
-        let barrier = std::sync::Barrier::new(2);
-        let costs = [1e9, 5e8, 1e9, 5e8, 1e7];
-        let classes = [0, 0, 1, 1, 1];
-        let out = map_classed(
-            &costs,
-            &classes,
-            2,
-            || 0,
-            |first: &mut i32, i| {
-                if *first == 0 {
-                    barrier.wait();
-                }
-                *first += 1;
-                i
-            },
-        );
-        assert_eq!(out, vec![0, 1, 2, 3, 4]);
     }
 
     #[test]
