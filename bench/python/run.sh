@@ -8,4 +8,6 @@ venv="$(pwd)/target/pyvenv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check allantools numpy
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./python
-cd target && "$venv/bin/python" ../bench/python/run.py
+root="$(pwd)"
+# from target/, so that `import mimu` is the installed package, not ./python/mimu
+cd target && "$venv/bin/python" "$root/bench/python/run.py"
