@@ -9,5 +9,5 @@ venv="$(pwd)/target/pyvenv"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check allantools numpy
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check --force-reinstall --no-deps ./python
 root="$(pwd)"
-# from target/, so that `import mimu` is the installed package, not ./python/mimu
+# run from target/ (as before), the script by absolute path
 cd target && "$venv/bin/python" "$root/bench/python/run.py"
