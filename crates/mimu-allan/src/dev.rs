@@ -838,6 +838,20 @@ mod tests {
             .sum()
     }
 
+    /// The order-2 or order-3 difference sum of `m`, term by term.
+    fn direct_sum(x: &[f64], m: usize, order: usize) -> f64 {
+        (0..x.len().saturating_sub(order * m))
+            .map(|i| {
+                let d = if order == 2 {
+                    x[i + 2 * m] - 2.0 * x[i + m] + x[i]
+                } else {
+                    x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
+                };
+                d * d
+            })
+            .sum()
+    }
+
     #[test]
     fn fast_kernel_equals_naive_sum() {
         let x: Vec<f64> = (0..1003).map(|i| ((i * 7919) % 101) as f64 * 0.1).collect();
@@ -858,17 +872,7 @@ mod tests {
         for order in [2, 3] {
             let blocked = overlapping_sums(&x, &ms, order);
             for (k, &m) in ms.iter().enumerate() {
-                let n = x.len() - order * m;
-                let direct: f64 = (0..n)
-                    .map(|i| {
-                        if order == 2 {
-                            x[i + 2 * m] - 2.0 * x[i + m] + x[i]
-                        } else {
-                            x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
-                        }
-                    })
-                    .map(|d| d * d)
-                    .sum();
+                let direct = direct_sum(&x, m, order);
                 assert!(
                     (blocked[k] - direct).abs() <= 1e-11 * direct,
                     "order {order} m {m}"
@@ -908,16 +912,7 @@ mod tests {
                     );
                 }
                 for (k, &m) in ms.iter().enumerate() {
-                    let direct: f64 = (0..x.len().saturating_sub(order * m))
-                        .map(|i| {
-                            let d = if order == 2 {
-                                x[i + 2 * m] - 2.0 * x[i + m] + x[i]
-                            } else {
-                                x[i + 3 * m] - 3.0 * x[i + 2 * m] + 3.0 * x[i + m] - x[i]
-                            };
-                            d * d
-                        })
-                        .sum();
+                    let direct = direct_sum(&x, m, order);
                     assert!(
                         (one[k] - direct).abs() <= 1e-11 * direct,
                         "order {order} span {span} m {m}"
