@@ -65,6 +65,12 @@ pub fn log_rate(
     Ok(mean_rate_hz(&t_s).map(LogRate::Measured))
 }
 
+/// Whether a log at `log_hz` may use a calibration made at `calib_hz`: within
+/// [`RATE_TOLERANCE`] of it (a NaN rate never is).
+pub fn rates_agree(calib_hz: f64, log_hz: f64) -> bool {
+    (log_hz / calib_hz - 1.0).abs() <= RATE_TOLERANCE
+}
+
 /// Checks `calib` (read from `path`) against a log at `rate` whose gyro values are in `unit`:
 /// an error if the rates differ by more than [`RATE_TOLERANCE`]; a note (returned) if the
 /// units differ (the caller converts with `calib.gyro_unit.factor_to(unit)`).
@@ -77,9 +83,7 @@ pub fn check(
 ) -> Result<Option<String>> {
     if let Some(rate) = rate {
         let (c, l) = (calib.rate_hz, rate.hz());
-        // NaN is not within
-        let within = (l / c - 1.0).abs() <= RATE_TOLERANCE;
-        if !within {
+        if !rates_agree(c, l) {
             fail!(
                 "{}: the calibration is for {c} Hz but the log {log_name} is at {l:.6} Hz ({}): \
                  more than {} % apart; calibrate from a log at the same rate",

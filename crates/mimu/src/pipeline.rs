@@ -38,7 +38,7 @@ use mimu_core::fuse::DiagonalFuser;
 use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, Frame, FrameReader, GyroUnit};
 
-use crate::calib_check::RATE_TOLERANCE;
+use crate::calib_check::{RATE_TOLERANCE, rates_agree};
 use crate::error::{Error, Result, fail};
 use crate::fault_stage::{FaultStage, FaultSummary};
 use crate::methods::{self, Kalman, KalmanTuning, MAX_HORIZON, MAX_IMUS};
@@ -134,9 +134,7 @@ impl Pipeline {
         let mut calib = calib.clone();
         if let Some(log_hz) = config.log_rate_hz {
             let c = calib.rate_hz;
-            // NaN is not within
-            let within = (log_hz / c - 1.0).abs() <= RATE_TOLERANCE;
-            if !within {
+            if !rates_agree(c, log_hz) {
                 fail!(
                     "the calibration is for {c} Hz but the log is at {log_hz} Hz: more than {} % apart; calibrate from a log at the same rate",
                     RATE_TOLERANCE * 100.0
