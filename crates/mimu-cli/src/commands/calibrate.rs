@@ -4,7 +4,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::bail;
-use mimu::calibrate::{CalibrateOptions, KalibrOptions, Section, Selection, calibrate};
+use mimu::calibrate::{CalibrateOptions, KalibrOptions, Selection, calibrate};
 use mimu_io::kalibr::KalibrChain;
 use mimu_io::kalibr_match::Matching;
 
@@ -72,12 +72,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     inputs.extend(some("--sections", &args.sections));
     check_outputs(&inputs, &[Named::new("-o", &args.output)])?;
     let selection = match &args.sections {
-        Some(path) => Selection::Sections(
-            sections(path, &args.static_sections)?
-                .into_iter()
-                .map(|(name, start, end)| Section { name, start, end })
-                .collect(),
-        ),
+        Some(path) => Selection::Sections(sections(path, &args.static_sections)?),
         None if !args.static_sections.is_empty() => bail!("--static needs --sections"),
         None if args.from_s.is_none() && args.to_s.is_none() => Selection::All,
         None => Selection::Window {

@@ -7,7 +7,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Context;
-use mimu::calibrate::Section;
 use mimu::info::{InfoOptions, Summary, summarize};
 use mimu_io::Calibration;
 
@@ -97,10 +96,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.log.log.as_deref(),
     )?;
     let sections = match &args.sections {
-        Some(path) => sections(path, &args.section_names)?
-            .into_iter()
-            .map(|(name, start, end)| Section { name, start, end })
-            .collect(),
+        Some(path) => sections(path, &args.section_names)?,
         None => Vec::new(),
     };
     let options = InfoOptions {

@@ -178,7 +178,7 @@ pub fn report_stats(stats: &ReadStats) {
 pub fn sections(
     path: &std::path::Path,
     names: &[String],
-) -> anyhow::Result<Vec<(String, u64, u64)>> {
+) -> anyhow::Result<Vec<mimu::calibrate::Section>> {
     let text = std::fs::read_to_string(path).with_context(|| format!("{}", path.display()))?;
     let value: serde_json::Value =
         serde_json::from_str(&text).with_context(|| format!("{}: not JSON", path.display()))?;
@@ -212,7 +212,7 @@ pub fn sections(
                 path.display()
             );
         }
-        out.push((name, start, end));
+        out.push(mimu::calibrate::Section { name, start, end });
     }
     Ok(out)
 }
