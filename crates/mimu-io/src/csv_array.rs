@@ -112,11 +112,12 @@ fn parse_gyro_setting(value: &str) -> std::result::Result<GyroUnit, String> {
 impl ArrayCsvReader {
     /// Opens a CSV log and reads its header and first row.
     pub fn open(path: &Path, options: &ReadOptions) -> Result<Self> {
-        let table = TableReader::open(
+        let mut table = TableReader::open(
             path,
             &TableOptions {
                 time_unit: options.time_unit,
                 time_as_text: false,
+                ..TableOptions::default()
             },
         )?;
         let bad = |reason: Reason| crate::Error::content(path, crate::Location::File, reason);
@@ -359,6 +360,10 @@ impl ArrayCsvReader {
             time_note: Some(time_note),
             notes,
         };
+        // the blocks parse only the cells this reader takes
+        let mut read: Vec<usize> = slots.iter().map(|&(k, _)| k).collect();
+        read.extend(sample_index.filter(|_| !has_time));
+        table.read_only(&read);
         let mut reader = ArrayCsvReader {
             table,
             slots,

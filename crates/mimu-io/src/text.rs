@@ -133,53 +133,55 @@ impl LineReader {
 
     /// The next block of whole lines, at least `min_len` bytes unless the file ends first (a
     /// line longer than that makes the block longer): the rest of the buffer and more of the
-    /// file, cut after the last line end. Returns the bytes and the number of the first line in
-    /// them, `None` at the end of the file. Line counting and bytes read continue from there, as
-    /// if every line of the block had been read with [`LineReader::advance`].
-    pub fn next_block(&mut self, min_len: usize) -> Result<Option<(Vec<u8>, u64)>> {
-        let mut block = self.buf[self.start..self.filled].to_vec();
+    /// file, cut after the last line end, in `block` (cleared first; a buffer handed back by the
+    /// caller is reused). Returns the number of the first line in it, `None` at the end of the
+    /// file. Line counting and bytes read continue from there, as if every line of the block
+    /// had been read with [`LineReader::advance`].
+    pub fn next_block(&mut self, min_len: usize, block: &mut Vec<u8>) -> Result<Option<u64>> {
+        block.clear();
+        block.extend_from_slice(&self.buf[self.start..self.filled]);
         self.start = self.filled;
         loop {
             let cut = if self.eof {
                 block.len()
             } else if block.len() >= min_len {
-                match memchr::memrchr(b'\n', &block) {
-                    Some(i) => i + 1,
-                    None => 0,
-                }
+                memchr::memrchr(b'\n', block).map_or(0, |i| i + 1)
             } else {
                 0
             };
             if cut > 0 {
                 // the bytes after the last line end go back to the buffer for the next call
-                let tail = block.split_off(cut);
-                self.buf.clear();
-                self.buf.extend_from_slice(&tail);
-                if self.buf.len() < CHUNK {
-                    self.buf.resize(CHUNK, 0);
+                let tail = block.len() - cut;
+                if self.buf.len() < tail {
+                    self.buf.resize(tail, 0);
                 }
+                self.buf[..tail].copy_from_slice(&block[cut..]);
+                block.truncate(cut);
                 self.start = 0;
-                self.filled = tail.len();
+                self.filled = tail;
                 let first = self.line_no + 1;
-                let ends = memchr::memchr_iter(b'\n', &block).count() as u64;
+                let ends = memchr::memchr_iter(b'\n', block).count() as u64;
                 self.line_no += ends + u64::from(!block.ends_with(b"\n"));
                 self.bytes_read += block.len() as u64;
                 self.cur = 0..0;
-                return Ok(Some((block, first)));
+                return Ok(Some(first));
             }
             if self.eof {
                 return Ok(None);
             }
-            let at = block.len();
-            block.resize(at + min_len.max(CHUNK), 0);
+            // read straight into the block's spare room (no zeroing), a whole chunk at least
+            let want = min_len.max(CHUNK);
+            block.reserve(want);
             let n = loop {
-                match std::io::Read::read(&mut self.file, &mut block[at..]) {
+                match std::io::Read::read_to_end(
+                    &mut std::io::Read::take(&mut self.file, want as u64),
+                    block,
+                ) {
                     Ok(n) => break n,
                     Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
                     Err(e) => return Err(Error::io(&self.path, e)),
                 }
             };
-            block.truncate(at + n);
             if n == 0 {
                 self.eof = true;
             }

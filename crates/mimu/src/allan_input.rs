@@ -312,6 +312,7 @@ pub fn read_csv(
         &TableOptions {
             time_unit,
             time_as_text: false,
+            ..TableOptions::default()
         },
     )?;
     let header: Vec<mimu_io::table::Column> = t.columns().to_vec();

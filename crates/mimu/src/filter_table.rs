@@ -47,6 +47,7 @@ pub fn filter_csv(input: &Path, config: PolyConfig, out: impl Write) -> Result<(
         &TableOptions {
             time_unit: None,
             time_as_text: true,
+            ..TableOptions::default()
         },
     )?;
     // flexible: the `# key=value` lines before the header are one cell

@@ -1,96 +1,17 @@
-//! The rest of a table read in blocks of whole lines parsed on several threads, for readers that
-//! take numeric columns whole (`mimu allan`): the file is read in blocks of [`BLOCK_BYTES`] cut
-//! at line ends, each block is split into rows and parsed by a worker with the table's row
-//! rules (`row.rs`: cell count, exact time, numbers), and the blocks are handed to the
-//! caller in file order. Every error is the one the streaming reader would give first: its file,
-//! line and reason; the order of stamps is checked inside blocks and across their borders.
+//! The rest of a table read whole, in blocks, for readers that take numeric columns whole
+//! (`mimu allan`): the blocks are parsed on several threads ([`super::pipeline`]) with the
+//! table's row rules and handed to the caller in file order. Every error is the one the
+//! streaming reader would give first: its file, line and reason; the order of stamps is checked
+//! inside blocks and across their borders.
 //! Memory: the blocks in flight (two per thread) and what the caller keeps.
-use std::collections::BTreeMap;
-use std::ops::Range;
-use std::sync::{Mutex, mpsc};
+pub use super::block::Block;
+pub use super::pipeline::BLOCK_BYTES;
 
+use super::block::Rows;
+use super::pipeline::{Pipeline, Plan};
 use super::reader::TableReader;
-use super::row::{RowRules, check_order, data_range};
-use crate::error::{Reason, Result};
-
-/// Bytes per block (whole lines; a longer line makes its block longer).
-pub const BLOCK_BYTES: usize = 1 << 20;
-
-/// Rows of one block, in file order.
-#[derive(Debug, Default, Clone, PartialEq)]
-pub struct Block {
-    /// Each row's stamp \[ns\] (empty without a time column).
-    pub t_ns: Vec<i64>,
-    /// Each row's 1-based line number.
-    pub lines: Vec<u64>,
-    /// Per wanted column, each row's value.
-    pub values: Vec<Vec<f64>>,
-}
-
-impl Block {
-    fn new(columns: usize) -> Block {
-        Block {
-            values: vec![Vec::new(); columns],
-            ..Block::default()
-        }
-    }
-
-    /// Rows in the block.
-    pub fn len(&self) -> usize {
-        self.lines.len()
-    }
-
-    /// True without rows.
-    pub fn is_empty(&self) -> bool {
-        self.lines.is_empty()
-    }
-}
-
-/// A block's rows, or the first error in it with its line.
-type Parsed = std::result::Result<Block, (u64, Reason)>;
-
-/// Parses the data lines of `bytes` (whose first line is `first_line`): every cell count, stamp
-/// and wanted value, stamps increasing within the block.
-fn parse_block(rules: RowRules<'_>, wanted: &[usize], bytes: &[u8], first_line: u64) -> Parsed {
-    let mut block = Block::new(wanted.len());
-    let mut cells: Vec<Range<usize>> = Vec::with_capacity(rules.columns.len());
-    let mut start = 0;
-    let mut line_no = first_line;
-    let mut previous = None;
-    while start < bytes.len() {
-        let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
-        let raw = &bytes[start..end];
-        let no = line_no;
-        start = end + 1;
-        line_no += 1;
-        let Some(range) = data_range(raw) else {
-            continue;
-        };
-        let line = &raw[range];
-        let row = (|| {
-            rules.split(line, &mut cells)?;
-            let t = rules.time(line, &cells)?;
-            if let Some(t) = t {
-                check_order(previous, t)?;
-            }
-            for (column, &k) in block.values.iter_mut().zip(wanted) {
-                column.push(rules.required(line, &cells, k)?);
-            }
-            Ok(t)
-        })();
-        match row {
-            Ok(t) => {
-                if let Some(t) = t {
-                    block.t_ns.push(t);
-                    previous = Some(t);
-                }
-                block.lines.push(no);
-            }
-            Err(reason) => return Err((no, reason)),
-        }
-    }
-    Ok(block)
-}
+use super::row::check_order;
+use crate::error::Result;
 
 impl TableReader {
     /// Reads every remaining row, handing the rows to `each` in blocks in file order, with the
@@ -103,9 +24,10 @@ impl TableReader {
         threads: usize,
         mut each: impl FnMut(&Block) -> Result<()>,
     ) -> Result<()> {
-        // the rows read ahead while deciding the time unit come first, one by one
+        // the rows read ahead while deciding the time unit come first, one by one (and every
+        // row, if rows were already read from blocks of the streaming reader's own)
         let mut first = Block::new(wanted.len());
-        while self.has_rows_ahead() && self.next_row()? {
+        while (self.has_rows_ahead() || self.streams_blocks()) && self.next_row()? {
             if let Some(t) = self.t_ns()? {
                 first.t_ns.push(t);
             }
@@ -117,92 +39,56 @@ impl TableReader {
         if !first.is_empty() {
             each(&first)?;
         }
-        let threads = match threads {
-            0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
-            n => n,
-        }
-        .clamp(1, 8);
-        let columns = self.columns().to_vec();
-        let time = self.time_source().clone();
-        let rules = RowRules {
-            columns: &columns,
-            time: &time,
-            ..self.rules()
+        let plan = Plan {
+            rules: self.owned_rules(),
+            wanted: wanted.to_vec(),
+            fast_path: true,
         };
-        let mut last = self.last_stamp();
-        let mut deliver = |reader: &mut TableReader, parsed: Parsed| -> Result<()> {
-            let block = parsed.map_err(|(line, reason)| reader.error_on(line, reason))?;
-            if let Some(&t) = block.t_ns.first() {
-                check_order(last, t).map_err(|r| reader.error_on(block.lines[0], r))?;
-            }
-            if let Some(&t) = block.t_ns.last() {
-                last = Some(t);
-            }
-            reader.finish_block(&block);
-            each(&block)
-        };
-        if threads == 1 {
-            while let Some((bytes, first_line)) = self.lines_mut().next_block(BLOCK_BYTES)? {
-                deliver(self, parse_block(rules, wanted, &bytes, first_line))?;
-            }
-            return Ok(());
+        let remaining = self.bytes_total().saturating_sub(self.bytes_read());
+        let mut pipeline = Pipeline::new(plan, threads, remaining);
+        while let Some(rows) = pipeline.next(self.lines_mut())? {
+            self.deliver(&rows, wanted)?;
+            each(&rows.block)?;
+            pipeline.recycle(rows);
         }
-        let (job_tx, job_rx) = mpsc::sync_channel::<(usize, Vec<u8>, u64)>(threads);
-        let job_rx = Mutex::new(job_rx);
-        let (done_tx, done_rx) = mpsc::channel::<(usize, Parsed)>();
-        // the sender lives in the scope's closure: when it returns (done or failed) the workers'
-        // `recv` ends and the scope can join them
-        let mut job_tx = Some(job_tx);
-        let mut done_tx = Some(done_tx);
-        std::thread::scope(|scope| {
-            let (job_tx, done_tx) = (job_tx.take(), done_tx.take());
-            let (Some(job_tx), Some(done_tx)) = (job_tx, done_tx) else {
-                return Ok(());
-            };
-            for _ in 0..threads {
-                let (job_rx, done_tx) = (&job_rx, done_tx.clone());
-                scope.spawn(move || {
-                    loop {
-                        let job = job_rx.lock().map(|rx| rx.recv());
-                        let Ok(Ok((index, bytes, first_line))) = job else {
-                            return;
-                        };
-                        let parsed = parse_block(rules, wanted, &bytes, first_line);
-                        if done_tx.send((index, parsed)).is_err() {
-                            return;
-                        }
+        Ok(())
+    }
+
+    /// Checks a block as the streaming reader would have read it: its first stamp after the
+    /// last one, every wanted cell a number, then the error that ended it; counts its rows.
+    fn deliver(&mut self, rows: &Rows, wanted: &[usize]) -> Result<()> {
+        let block = &rows.block;
+        if let Some(&t) = block.t_ns.first() {
+            check_order(self.last_stamp(), t).map_err(|r| self.error_on(block.lines[0], r))?;
+        }
+        // the first row with a cell that is not a number, in row order
+        let bad = block
+            .values
+            .iter()
+            .filter_map(|column| column.iter().position(|v| v.is_nan()))
+            .min();
+        if let Some(r) = bad {
+            let rules = self.rules();
+            let line = rows.line(r);
+            let mut cells = Vec::new();
+            let reason = rules
+                .split(line, &mut cells)
+                .and_then(|()| {
+                    for &k in wanted {
+                        rules.required(line, &cells, k)?;
                     }
-                });
+                    Ok(())
+                })
+                .err();
+            if let Some(reason) = reason {
+                return Err(self.error_on(block.lines[r], reason));
             }
-            drop(done_tx);
-            let (mut sent, mut next, mut end) = (0usize, 0usize, false);
-            let mut pending: BTreeMap<usize, Parsed> = BTreeMap::new();
-            loop {
-                while !end && sent - next < 2 * threads {
-                    match self.lines_mut().next_block(BLOCK_BYTES)? {
-                        Some((bytes, first_line)) => {
-                            // the workers are alive while `job_rx` is: the send cannot fail
-                            let _ = job_tx.send((sent, bytes, first_line));
-                            sent += 1;
-                        }
-                        None => end = true,
-                    }
-                }
-                if next == sent {
-                    return Ok(());
-                }
-                match done_rx.recv() {
-                    Ok((index, parsed)) => {
-                        pending.insert(index, parsed);
-                    }
-                    Err(_) => return Ok(()),
-                }
-                while let Some(parsed) = pending.remove(&next) {
-                    next += 1;
-                    deliver(self, parsed)?;
-                }
-            }
-        })
+        }
+        self.finish_block(block);
+        if let Some((line, reason)) = &rows.error {
+            return Err(self.error_on(*line, reason.clone()));
+        }
+        Ok(())
     }
 }
 
@@ -212,11 +98,79 @@ mod tests {
     use crate::table::TableOptions;
 
     fn table(name: &str, text: &str) -> TableReader {
+        table_on(name, text, 0)
+    }
+
+    fn table_on(name: &str, text: &str, threads: usize) -> TableReader {
         let dir = std::env::temp_dir().join(format!("mimu-bulk-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let path = dir.join(name);
         std::fs::write(&path, text).unwrap();
-        TableReader::open(&path, &TableOptions::default()).unwrap()
+        let options = TableOptions {
+            threads,
+            ..TableOptions::default()
+        };
+        TableReader::open(&path, &options).unwrap()
+    }
+
+    /// Every row of the streaming reader (stamp, line, value, text of the stamp) up to the end or
+    /// the first error, with the error's message (the file name made neutral).
+    /// Rows as (stamp, line, value bits, stamp text), and the error.
+    type Streamed = (Vec<(i64, u64, u64, String)>, Option<String>);
+
+    fn streamed(t: &mut TableReader) -> Streamed {
+        let mut rows = Vec::new();
+        let name = t.path().file_name().unwrap().to_string_lossy().into_owned();
+        let error = loop {
+            match t.next_row().and_then(|more| {
+                more.then(|| t.number(1).map(|v| v.map_or(u64::MAX, f64::to_bits)))
+                    .transpose()
+            }) {
+                Ok(Some(v)) => rows.push((
+                    t.t_ns().unwrap().unwrap(),
+                    t.line_no(),
+                    v,
+                    t.text(0).to_string(),
+                )),
+                Ok(None) => break None,
+                Err(e) => break Some(e.to_string().replace(&name, "FILE")),
+            }
+        };
+        (rows, error)
+    }
+
+    #[test]
+    fn streaming_on_threads_reads_as_on_one_and_fails_at_the_same_place() {
+        let good = text(500_000);
+        let mut bad_cell = good.clone();
+        let at = bad_cell.len() - 3000;
+        let start = bad_cell[..at].rfind('\n').unwrap() + 1;
+        let end = start + bad_cell[start..].find('\n').unwrap();
+        let stamp = bad_cell[start..end].split(',').next().unwrap().to_string();
+        bad_cell.replace_range(start..end, &format!("{stamp},1.5x"));
+        let mut bad_count = good.clone();
+        bad_count.replace_range(start..end, &format!("{stamp},1,2"));
+        let mut empty = good.clone();
+        empty.replace_range(start..end, &format!("{stamp},"));
+        for (name, src) in [
+            ("good", &good),
+            ("cell", &bad_cell),
+            ("count", &bad_count),
+            ("empty", &empty),
+        ] {
+            let one = streamed(&mut table_on(&format!("s1-{name}.csv"), src, 1));
+            let three = streamed(&mut table_on(&format!("s3-{name}.csv"), src, 3));
+            assert_eq!(one, three, "{name}");
+            match name {
+                "good" => assert_eq!((one.0.len(), one.1), (500_000, None)),
+                "empty" => assert!(one.0.iter().any(|r| r.2 == u64::MAX) && one.1.is_none()),
+                _ => assert!(
+                    one.1.as_ref().is_some_and(|e| e.contains(":line ")),
+                    "{name}: {:?}",
+                    one.1
+                ),
+            }
+        }
     }
 
     /// Every row through `read_blocks` on `threads` threads.

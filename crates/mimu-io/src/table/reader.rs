@@ -5,9 +5,11 @@ use std::collections::VecDeque;
 use std::ops::Range;
 use std::path::Path;
 
+use super::block::Rows;
 use super::dialect::{Separator, cell_text, split, strip_bom};
 use super::names::{Role, TimeKind, role_of};
-use super::row::{RowRules, check_order, data_range};
+use super::pipeline::{Pipeline, Plan};
+use super::row::{OwnedRules, RowRules, SKIP, check_order};
 use super::time::{Decimal, TimeBasis, decide_unit};
 use super::units::{TimeUnit, Unit, parse_unit, split_name_unit};
 use crate::error::{Error, Reason, Result};
@@ -25,6 +27,9 @@ pub struct TableOptions {
     /// Leave time columns as text: no unit decided, no stamps, no order check (for a reader
     /// that only copies them through, as `mimu filter` does).
     pub time_as_text: bool,
+    /// Threads that parse blocks of rows ahead of the caller (0: every core, at most 8; one:
+    /// on the caller's thread).
+    pub threads: usize,
 }
 
 /// One column of a table.
@@ -117,10 +122,20 @@ pub struct TableReader {
     plain: bool,
     /// lines read ahead (while deciding the time unit), replayed first
     ahead: VecDeque<(u64, Vec<u8>)>,
-    /// the current row: `line` (a replayed one) or `trim` of the line reader's current line
+    /// the current row when it is a replayed one (`block_row` is `None`)
     line: Vec<u8>,
-    replayed: bool,
-    trim: Range<usize>,
+    /// the blocks of rows parsed ahead, once the replayed rows are done
+    pipeline: Option<Pipeline>,
+    /// the block the current row is in, and the index of the next row in it
+    block: Option<Rows>,
+    next_in_block: usize,
+    /// the current row's index in `block`, when it is from a block
+    block_row: Option<usize>,
+    /// per column, its place among the columns the blocks read as numbers
+    slot_of: Vec<usize>,
+    /// the columns the caller reads as numbers (all if `None`), set before the first block
+    read_only: Option<Vec<usize>>,
+    threads: usize,
     line_no: u64,
     cells: Vec<Range<usize>>,
     last_t_ns: Option<i64>,
@@ -198,8 +213,13 @@ impl TableReader {
             plain,
             ahead: VecDeque::new(),
             line: Vec::new(),
-            replayed: true,
-            trim: 0..0,
+            pipeline: None,
+            block: None,
+            next_in_block: 0,
+            block_row: None,
+            slot_of: Vec::new(),
+            read_only: None,
+            threads: options.threads,
             line_no: 0,
             cells: Vec::new(),
             last_t_ns: None,
@@ -473,9 +493,12 @@ impl TableReader {
         self.rows
     }
 
-    /// Bytes consumed so far.
+    /// Bytes consumed so far (up to the end of the block of the current row).
     pub fn bytes_read(&self) -> u64 {
-        self.lines.bytes_read()
+        match &self.block {
+            Some(rows) => rows.end_byte,
+            None => self.lines.bytes_read(),
+        }
     }
 
     /// Size of the file.
@@ -525,33 +548,43 @@ impl TableReader {
         }
     }
 
+    /// Says which columns the caller will read as numbers ([`TableReader::number`],
+    /// [`TableReader::required`]), so that the blocks parse only those (any other column still
+    /// reads, more slowly). Takes effect if called before the first row past the header.
+    pub fn read_only(&mut self, columns: &[usize]) {
+        self.read_only = Some(columns.to_vec());
+    }
+
+    /// The header's rules, owned (for worker threads).
+    pub(crate) fn owned_rules(&self) -> OwnedRules {
+        OwnedRules {
+            separator: self.separator,
+            plain: self.plain,
+            columns: self.columns.clone(),
+            time: self.time.clone(),
+            check_integral: self.check_integral,
+        }
+    }
+
+    /// Whether the streaming reader has parsed blocks of its own (then rows are read through it).
+    pub(crate) fn streams_blocks(&self) -> bool {
+        self.pipeline.is_some()
+    }
+
     /// Moves to the next data row (`false` at the end). Checks the number of cells and that the
     /// time increases.
     pub fn next_row(&mut self) -> Result<bool> {
-        loop {
-            if let Some((no, line)) = self.ahead.pop_front() {
-                self.line = line;
-                self.replayed = true;
-                self.line_no = no;
-            } else {
-                if !self.lines.advance()? {
-                    return Ok(false);
-                }
-                let Some(range) = data_range(self.lines.current()) else {
-                    continue;
-                };
-                self.trim = range;
-                self.replayed = false;
-                self.line_no = self.lines.line_no();
-            }
-            break;
-        }
+        let Some((no, line)) = self.ahead.pop_front() else {
+            return self.next_block_row();
+        };
+        self.line = line;
+        self.block_row = None;
+        self.line_no = no;
         let mut cells = std::mem::take(&mut self.cells);
         let parsed = (|| {
             let rules = self.rules();
-            let line = self.current_line();
-            rules.split(line, &mut cells)?;
-            let t = rules.time(line, &cells)?;
+            rules.split(&self.line, &mut cells)?;
+            let t = rules.time(&self.line, &cells)?;
             if let Some(t) = t {
                 check_order(self.last_t_ns, t)?;
             }
@@ -567,6 +600,72 @@ impl TableReader {
         Ok(true)
     }
 
+    /// The next row from the blocks parsed ahead.
+    fn next_block_row(&mut self) -> Result<bool> {
+        loop {
+            if let Some(rows) = &mut self.block {
+                let r = self.next_in_block;
+                if r < rows.block.len() {
+                    self.next_in_block += 1;
+                    self.block_row = Some(r);
+                    self.line_no = rows.block.lines[r];
+                    if let Some(&t) = rows.block.t_ns.get(r) {
+                        self.last_t_ns = Some(t);
+                    }
+                    self.rows += 1;
+                    return Ok(true);
+                }
+                if let Some((line, reason)) = rows.error.take() {
+                    self.block_row = None;
+                    self.line_no = line;
+                    return Err(self.error(reason));
+                }
+            }
+            if self.pipeline.is_none() {
+                let wanted = self
+                    .read_only
+                    .clone()
+                    .unwrap_or_else(|| (0..self.columns.len()).collect());
+                self.slot_of = vec![SKIP; self.columns.len()];
+                for (i, &k) in wanted.iter().enumerate() {
+                    if let Some(s) = self.slot_of.get_mut(k) {
+                        *s = i;
+                    }
+                }
+                let remaining = self
+                    .lines
+                    .bytes_total()
+                    .saturating_sub(self.lines.bytes_read());
+                let plan = Plan {
+                    rules: self.owned_rules(),
+                    wanted,
+                    fast_path: true,
+                };
+                self.pipeline = Some(Pipeline::new(plan, self.threads, remaining));
+            }
+            let (Some(pipeline), lines) = (self.pipeline.as_mut(), &mut self.lines) else {
+                return Ok(false);
+            };
+            let Some(rows) = pipeline.next(lines)? else {
+                self.block = None;
+                self.block_row = None;
+                return Ok(false);
+            };
+            if let Some(&t) = rows.block.t_ns.first()
+                && let Err(reason) = check_order(self.last_t_ns, t)
+            {
+                self.block_row = None;
+                self.line_no = rows.block.lines[0];
+                return Err(self.error(reason));
+            }
+            if let (Some(old), Some(pipeline)) = (self.block.replace(rows), self.pipeline.as_mut())
+            {
+                pipeline.recycle(old);
+            }
+            self.next_in_block = 0;
+        }
+    }
+
     /// The time of the current row in nanoseconds (`None` without a time column).
     pub fn t_ns(&self) -> Result<Option<i64>> {
         Ok(match &self.time {
@@ -576,37 +675,56 @@ impl TableReader {
     }
 
     fn current_line(&self) -> &[u8] {
-        if self.replayed {
-            &self.line
-        } else {
-            &self.lines.current()[self.trim.clone()]
+        match (self.block_row, &self.block) {
+            (Some(r), Some(rows)) => rows.line(r),
+            _ => &self.line,
         }
     }
 
-    /// The bytes of cell `k` of the current row.
-    fn cell(&self, k: usize) -> &[u8] {
-        match self.cells.get(k) {
-            Some(r) => &self.current_line()[r.clone()],
-            None => b"",
+    /// The cells of the current row (those of a replayed row are kept; a block's are split anew).
+    fn current_cells(&self) -> std::borrow::Cow<'_, [Range<usize>]> {
+        if self.block_row.is_none() {
+            return std::borrow::Cow::Borrowed(&self.cells);
         }
+        let mut cells = Vec::new();
+        // a row of a block has the header's cell count: the split cannot fail
+        let _ = self.rules().split(self.current_line(), &mut cells);
+        std::borrow::Cow::Owned(cells)
     }
 
     /// The text of cell `k` of the current row (empty if it is not UTF-8).
     pub fn text(&self, k: usize) -> &str {
-        std::str::from_utf8(self.cell(k)).unwrap_or("")
+        let line = self.current_line();
+        self.current_cells()
+            .get(k)
+            .and_then(|r| std::str::from_utf8(&line[r.clone()]).ok())
+            .unwrap_or("")
+    }
+
+    /// The value of cell `k` of the current row parsed with its block, if it was and is a number.
+    fn parsed(&self, k: usize) -> Option<f64> {
+        let (r, rows) = (self.block_row?, self.block.as_ref()?);
+        let v = *rows.block.values.get(*self.slot_of.get(k)?)?.get(r)?;
+        (!v.is_nan()).then_some(v)
     }
 
     /// Cell `k` of the current row as a finite number; `None` when the cell is empty.
     pub fn number(&self, k: usize) -> Result<Option<f64>> {
+        if let Some(v) = self.parsed(k) {
+            return Ok(Some(v));
+        }
         self.rules()
-            .number(self.current_line(), &self.cells, k)
+            .number(self.current_line(), &self.current_cells(), k)
             .map_err(|r| self.error(r))
     }
 
     /// Cell `k` as a finite number; an empty cell is an error too.
     pub fn required(&self, k: usize) -> Result<f64> {
+        if let Some(v) = self.parsed(k) {
+            return Ok(v);
+        }
         self.rules()
-            .required(self.current_line(), &self.cells, k)
+            .required(self.current_line(), &self.current_cells(), k)
             .map_err(|r| self.error(r))
     }
 }
