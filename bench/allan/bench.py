@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
 """mimu allan against allantools.oadev on a 24 h, 100 Hz rate log (8.64 M samples), same run,
-same ~100 log-spaced taus, both from the rate samples in memory (integration to phase
-included on both sides). Prints both times (wall and CPU), the ratios and mimu's peak memory
-against the input as f64; then 12 channels (4 IMUs x 3 axes) on all cores. Called by bench/allan/run.sh.
+same ~100 log-spaced taus: first both from the rate samples in memory (integration to phase
+included on both sides), then whole process: `mimu allan` on the text file and on a .npy
+against pandas.read_csv / numpy.load + allantools.oadev, then the text parsing alone in MB/s.
+Prints both times (wall and CPU), the ratios and mimu's peak memory against the input as f64;
+then 12 channels (4 IMUs x 3 axes) on all cores. Called by bench/allan/run.sh.
 
 Single-thread times are the fastest of several runs on each side (allantools 3, mimu 5), as
 timeit reports them: on a shared machine other work can only slow a run down. mimu is timed on
@@ -26,6 +28,7 @@ import numpy as np  # noqa: E402
 ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
 MIMU = os.path.join(ROOT, "target", "release", "mimu")
 SPEED = os.path.join(ROOT, "target", "release", "examples", "oadev_speed")
+PARSE = os.path.join(ROOT, "target", "release", "examples", "parse_speed")
 RATE = 100.0
 N = 86_400 * 100
 AT_RUNS = 3
@@ -83,27 +86,68 @@ def main():
 
     taus_arg = ",".join(f"{v:.2f}" for v in taus)
     out_json = os.path.join(work, "out.json")
-    cmd = ["/usr/bin/time", "-v", MIMU, "allan", txt, "--rate", "100", "--taus", taus_arg,
-           "--json", out_json]
-    t = time.perf_counter()
-    run = subprocess.run(cmd, check=True, capture_output=True, text=True)
-    t_cli = time.perf_counter() - t
-    rss_kb = next(int(line.split()[-1]) for line in run.stderr.splitlines()
-                  if "Maximum resident set size" in line)
+    npy = os.path.join(work, "rate.npy")
+    np.save(npy, y)
+
+    def cli(path):
+        """mimu allan whole process on `path`: best wall time of MIMU_RUNS, its CPU, peak RSS."""
+        best = (float("inf"), 0.0, 0)
+        for _ in range(MIMU_RUNS):
+            cmd = ["/usr/bin/time", "-f", "%e %U %S %M", MIMU, "allan", path, "--rate", "100",
+                   "--taus", taus_arg, "--json", out_json]
+            t = time.perf_counter()
+            run = subprocess.run(cmd, check=True, capture_output=True, text=True)
+            wall = time.perf_counter() - t
+            _, user, sys_s, rss = run.stderr.strip().splitlines()[-1].split()
+            if wall < best[0]:
+                best = (wall, float(user) + float(sys_s), int(rss))
+        return best
+
+    # the peer's reading, in this process (python and pandas already imported: in its favour)
+    import pandas as pd
+    t_pd = t_np = float("inf")
+    for _ in range(AT_RUNS):
+        t = time.perf_counter()
+        y_pd = pd.read_csv(txt, header=None).to_numpy()[:, 0]
+        t_pd = min(t_pd, time.perf_counter() - t)
+        t = time.perf_counter()
+        y_np = np.load(npy)
+        t_np = min(t_np, time.perf_counter() - t)
+    assert np.array_equal(y_pd, y_np), "pandas and numpy read different samples"
+    del y_pd, y_np
+    txt_mb = os.path.getsize(txt) / 1e6
+    t_text, cpu_text, rss_text = cli(txt)
     mine = json.load(open(out_json))["channels"][0]["deviations"]["oadev"]
     at = dict(zip(np.round(at_taus * RATE).astype(int), at_dev))
     worst = max(abs(p["dev"] - at[p["m"]]) / at[p["m"]] for p in mine)
-    print(f"mimu allan CLI end to end, all cores (parse {os.path.getsize(txt) / 1e6:.0f} MB text, all of the above, JSON):"
-          f" {t_cli:6.3f} s   ratio {t_at / t_cli:6.1f}x")
-    print(f"mimu allan CLI peak memory: {rss_kb / 1e3:.1f} MB = {rss_kb * 1e3 / (N * 8):.2f} x the input as f64;"
+    t_npy, cpu_npy, rss_npy = cli(npy)
+    mine_npy = json.load(open(out_json))["channels"][0]["deviations"]["oadev"]
+    assert [p["dev"] for p in mine_npy] == [p["dev"] for p in mine], "text and .npy differ"
+    peer_text = t_pd + t_at
+    peer_npy = t_np + t_at
+    print(f"pandas {pd.__version__} read_csv of the {txt_mb:.0f} MB text (best of {AT_RUNS}): {t_pd:6.3f} s;"
+          f" numpy.load of the .npy: {t_np:6.3f} s")
+    print(f"mimu allan CLI whole process from text (parse, integrate, OADEV, noise ID, edf, bounds, fit, JSON;"
+          f" best of {MIMU_RUNS}): {t_text:6.3f} s wall, {cpu_text:.3f} s CPU")
+    print(f"  against pandas.read_csv + allantools.oadev ({peer_text:.3f} s): ratio {peer_text / t_text:6.1f}x")
+    print(f"mimu allan CLI whole process from .npy (best of {MIMU_RUNS}): {t_npy:6.3f} s wall, {cpu_npy:.3f} s CPU")
+    print(f"  against numpy.load + allantools.oadev ({peer_npy:.3f} s): ratio {peer_npy / t_npy:6.1f}x")
+    print(f"mimu allan CLI peak memory: from text {rss_text / 1e3:.1f} MB = {rss_text * 1e3 / (N * 8):.2f} x the"
+          f" input as f64, from .npy {rss_npy / 1e3:.1f} MB = {rss_npy * 1e3 / (N * 8):.2f} x;"
           f" largest difference from allantools {worst:.1e} relative")
+    parse = json.loads(subprocess.run([PARSE, txt, "--repeat", str(MIMU_RUNS)], check=True,
+                                      capture_output=True, text=True).stdout)
+    print(f"text parsing alone (the one table reader, {parse['rows']} rows, best of {MIMU_RUNS}):"
+          f" 1 thread {parse['whole_1_mb_s']:.0f} MB/s; all {parse['cores']} cores"
+          f" {parse['whole_all_mb_s']:.0f} MB/s whole columns (mimu allan),"
+          f" {parse['rows_all_mb_s']:.0f} MB/s row by row (fuse, convert, info)")
     per_ch = lib["channels_s"] / lib["channels"]
     print(f"12 channels (4 IMUs x 3 axes), full analysis on {lib['threads']} cores: {lib['channels_s']:.3f} s"
           f" ({per_ch:.3f} s per channel; allantools oadev alone would take {12 * t_at:.1f} s)")
     peak_py = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1e3
     print(f"(python side peak memory {peak_py:.0f} MB)")
     print(f"after: {load()}")
-    for f in (raw, txt, taus_file, out_json):
+    for f in (raw, txt, npy, taus_file, out_json):
         os.unlink(f)
     os.rmdir(work)
 

@@ -232,17 +232,15 @@ pub fn read(path: &Path) -> Result<NpyArray> {
     let mut block = vec![0u8; (1 << 20) / h.dtype.size * h.dtype.size];
     let (mut k, total) = (0u64, rows as u64 * cols as u64);
     let mut reader = std::io::BufReader::new(file);
+    // the (row, col) of element k, stepped along the file's order
+    let (mut row, mut col) = (0u64, 0u64);
+    let column_major = h.fortran || cols == 1;
     while k < total {
         let n = ((total - k) * size).min(block.len() as u64) as usize;
         reader
             .read_exact(&mut block[..n])
             .map_err(|e| Error::io(path, e))?;
         for e in block[..n].chunks_exact(h.dtype.size) {
-            let (row, col) = if h.fortran || cols == 1 {
-                (k % rows as u64, k / rows as u64)
-            } else {
-                (k / cols as u64, k % cols as u64)
-            };
             let at = Location::Byte(h.data_offset + k * size);
             let v = h.dtype.value(e).ok_or_else(|| {
                 Error::content(
@@ -262,6 +260,17 @@ pub fn read(path: &Path) -> Result<NpyArray> {
             }
             columns[col as usize].push(v);
             k += 1;
+            if column_major {
+                row += 1;
+                if row == rows as u64 {
+                    (row, col) = (0, col + 1);
+                }
+            } else {
+                col += 1;
+                if col == cols as u64 {
+                    (row, col) = (row + 1, 0);
+                }
+            }
         }
     }
     Ok(NpyArray {
