@@ -239,3 +239,47 @@ fn an_mcap_with_shared_epoch_stamps_round_trips_through_convert_exactly() {
     }
     assert_eq!(k, 4000);
 }
+
+#[test]
+fn calibrate_on_a_window_reads_the_rate_from_the_frames_inside_it() {
+    // 30 s at exactly 200 Hz, no stated rate: the rate comes from the stamps read; the frame
+    // at the window's end is not one of them (it once made 200 Hz read 200.1 Hz on 10 s)
+    let dir = tmp("window-rate");
+    let log = dir.join("still.csv");
+    let mut text = String::from("t,gx,gy,gz\n");
+    let mut state = 7u64;
+    for k in 0..6000u64 {
+        let mut cell = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((state >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.02
+        };
+        text += &format!(
+            "{},{:.6},{:.6},{:.6}\n",
+            k as f64 * 0.005,
+            cell(),
+            cell(),
+            cell()
+        );
+    }
+    std::fs::write(&log, text).unwrap();
+    for to_s in ["10", "29.5"] {
+        let calib = dir.join(format!("calib-{to_s}.toml"));
+        ok(&mimu(&[
+            "calibrate",
+            log.to_str().unwrap(),
+            "--to-s",
+            to_s,
+            "-o",
+            calib.to_str().unwrap(),
+        ]));
+        let toml = std::fs::read_to_string(&calib).unwrap();
+        let rate: f64 = toml
+            .lines()
+            .find_map(|l| l.strip_prefix("rate_hz = "))
+            .and_then(|v| v.trim().parse().ok())
+            .unwrap_or_else(|| panic!("no rate_hz in {toml}"));
+        assert!((rate - 200.0).abs() < 1e-9, "--to-s {to_s}: rate {rate} Hz");
+    }
+}

@@ -153,7 +153,6 @@ fn collect(
         let t0 = *t0_ns.get_or_insert(frame.t_ns);
         let rel = (frame.t_ns - t0) as f64 * 1e-9;
         let index = s.frames;
-        s.frames += 1;
         let (segment, past_end) = match selection {
             Selection::All => (Some(0), false),
             Selection::Window { from_s, to_s } => (
@@ -162,12 +161,16 @@ fn collect(
             ),
             Selection::Sections(r) => (
                 r.iter().position(|x| index >= x.start && index < x.end),
-                r.iter().all(|x| s.frames > x.end),
+                r.iter().all(|x| index >= x.end),
             ),
         };
         if past_end {
             break;
         }
+        // the frames read (the one past the window's end is not) and the stamp of the last
+        // give the log's rate
+        s.frames += 1;
+        s.last_rel_s = rel;
         if s.frames.is_multiple_of(65_536) {
             progress(reader.bytes_read());
         }
@@ -190,7 +193,6 @@ fn collect(
             s.bias[i].push(frame.gyro[i]);
             s.segments[last][i].push(frame.gyro[i]);
         }
-        s.last_rel_s = rel;
     }
     Ok(s)
 }
