@@ -45,10 +45,12 @@ def main():
     rng = np.random.default_rng(2024)
     # gyro-like: bias + white (ARW 0.01 deg/sqrt(s)) + bias random walk (RRW 3e-4 deg/s/sqrt(s))
     y = 0.5 + 0.1 * rng.standard_normal(N) + np.cumsum(rng.standard_normal(N)) * 3e-5
-    raw = os.path.join(work, "rate.f64")
-    y.astype("<f8").tofile(raw)
     txt = os.path.join(work, "rate.txt")
     np.savetxt(txt, y, fmt="%.10g")
+    # every side works on the text's samples (10 digits), read correctly rounded
+    y = np.array([float(v) for v in open(txt).read().split()])
+    raw = os.path.join(work, "rate.f64")
+    y.astype("<f8").tofile(raw)
     ms = np.unique(np.round(np.logspace(0, np.log10(N // 4), 108)))
     taus = ms / RATE
     taus_file = os.path.join(work, "taus.txt")
@@ -86,6 +88,8 @@ def main():
 
     taus_arg = ",".join(f"{v:.2f}" for v in taus)
     out_json = os.path.join(work, "out.json")
+    # the .npy holds the text's samples exactly, so both inputs are one
+    import pandas as pd
     npy = os.path.join(work, "rate.npy")
     np.save(npy, y)
 
@@ -104,16 +108,17 @@ def main():
         return best
 
     # the peer's reading, in this process (python and pandas already imported: in its favour)
-    import pandas as pd
-    t_pd = t_np = float("inf")
+    t_pd = t_np = c_pd = c_np = float("inf")
     for _ in range(AT_RUNS):
-        t = time.perf_counter()
+        t, c = time.perf_counter(), time.process_time()
         y_pd = pd.read_csv(txt, header=None).to_numpy()[:, 0]
         t_pd = min(t_pd, time.perf_counter() - t)
-        t = time.perf_counter()
+        c_pd = min(c_pd, time.process_time() - c)
+        t, c = time.perf_counter(), time.process_time()
         y_np = np.load(npy)
         t_np = min(t_np, time.perf_counter() - t)
-    assert np.array_equal(y_pd, y_np), "pandas and numpy read different samples"
+        c_np = min(c_np, time.process_time() - c)
+    assert np.allclose(y_pd, y_np, rtol=1e-15, atol=0), "pandas and numpy read different samples"
     del y_pd, y_np
     txt_mb = os.path.getsize(txt) / 1e6
     t_text, cpu_text, rss_text = cli(txt)
@@ -129,9 +134,11 @@ def main():
           f" numpy.load of the .npy: {t_np:6.3f} s")
     print(f"mimu allan CLI whole process from text (parse, integrate, OADEV, noise ID, edf, bounds, fit, JSON;"
           f" best of {MIMU_RUNS}): {t_text:6.3f} s wall, {cpu_text:.3f} s CPU")
-    print(f"  against pandas.read_csv + allantools.oadev ({peer_text:.3f} s): ratio {peer_text / t_text:6.1f}x")
+    print(f"  against pandas.read_csv + allantools.oadev ({peer_text:.3f} s wall, {c_pd + c_at:.3f} s CPU):"
+          f" ratio {peer_text / t_text:6.1f}x wall, {(c_pd + c_at) / cpu_text:5.1f}x CPU (mimu's CPU on all its threads)")
     print(f"mimu allan CLI whole process from .npy (best of {MIMU_RUNS}): {t_npy:6.3f} s wall, {cpu_npy:.3f} s CPU")
-    print(f"  against numpy.load + allantools.oadev ({peer_npy:.3f} s): ratio {peer_npy / t_npy:6.1f}x")
+    print(f"  against numpy.load + allantools.oadev ({peer_npy:.3f} s wall, {c_np + c_at:.3f} s CPU):"
+          f" ratio {peer_npy / t_npy:6.1f}x wall, {(c_np + c_at) / cpu_npy:5.1f}x CPU")
     print(f"mimu allan CLI peak memory: from text {rss_text / 1e3:.1f} MB = {rss_text * 1e3 / (N * 8):.2f} x the"
           f" input as f64, from .npy {rss_npy / 1e3:.1f} MB = {rss_npy * 1e3 / (N * 8):.2f} x;"
           f" largest difference from allantools {worst:.1e} relative")

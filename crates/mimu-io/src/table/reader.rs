@@ -86,8 +86,12 @@ impl TimeSource {
 
 /// A streaming reader of a CSV-like text table: the header (names, units, roles), the dialect,
 /// the time column read exactly as integer nanoseconds, and rows one at a time with typed
-/// errors naming the file, line and column. Memory is one line (plus, while a time unit is
-/// decided from the values, the first [`TIME_PROBE_ROWS`] lines).
+/// errors naming the file, line and column. Past the header, rows come from blocks of about
+/// 1 MiB of whole lines parsed ahead on [`TableOptions::threads`] worker threads (`pipeline.rs`,
+/// `block.rs`): memory is those blocks, two per thread, whatever the length of the file (plus,
+/// while a time unit is decided from the values, the first [`TIME_PROBE_ROWS`] lines). A value
+/// is the same to the bit, and an error names the same line and reason, on any number of
+/// threads.
 ///
 /// Rules:
 /// - separators: comma, semicolon (with `,` decimals allowed), tab or blanks; a UTF-8 BOM, CRLF
