@@ -1,5 +1,5 @@
 //! The rest of a table read whole, in blocks, for readers that take numeric columns whole
-//! (`mimu allan`): the blocks are parsed on several threads ([`super::pipeline`]) with the
+//! (`mimu allan`): the blocks are parsed on several threads (`pipeline.rs`) with the
 //! table's row rules and handed to the caller in file order. Every error is the one the
 //! streaming reader would give first: its file, line and reason; the order of stamps is checked
 //! inside blocks and across their borders.

@@ -52,7 +52,7 @@ pub(crate) struct Pipeline {
     free: Vec<Vec<u8>>,
 }
 
-/// The number of worker threads for `threads` (0: every core), at most [`MAX_THREADS`].
+/// The number of worker threads for `threads` (0: every core), at most 8.
 pub fn thread_count(threads: usize) -> usize {
     match threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
