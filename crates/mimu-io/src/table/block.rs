@@ -44,8 +44,13 @@ impl Block {
 pub(crate) struct Rows {
     pub block: Block,
     pub bytes: Vec<u8>,
-    /// Each row's trimmed line in `bytes`.
+    /// Each row's trimmed line in `bytes`, if the plan keeps them (else a line is found again
+    /// from its number, [`Rows::line`]).
     pub spans: Vec<Range<usize>>,
+    /// The line number of the block's first byte.
+    pub first_line: u64,
+    /// The first row with a value that is NaN (a cell empty or not a number), if any.
+    pub first_nan: Option<usize>,
     /// A row that could not be read (cell count, time, order), after the rows, with its line.
     pub error: Option<(u64, Reason)>,
     /// The file offset after the block.
@@ -57,7 +62,22 @@ pub(crate) struct Rows {
 impl Rows {
     /// Row `r`'s trimmed line.
     pub fn line(&self, r: usize) -> &[u8] {
-        &self.bytes[self.spans[r].clone()]
+        if let Some(span) = self.spans.get(r) {
+            return &self.bytes[span.clone()];
+        }
+        // the line's start: after the line end before it
+        let skip = (self.block.lines[r] - self.first_line) as usize;
+        let start = if skip == 0 {
+            0
+        } else {
+            memchr::memchr_iter(b'\n', &self.bytes)
+                .nth(skip - 1)
+                .map_or(self.bytes.len(), |i| i + 1)
+        };
+        let end =
+            memchr::memchr(b'\n', &self.bytes[start..]).map_or(self.bytes.len(), |i| start + i);
+        let raw = &self.bytes[start..end];
+        data_range(raw).map_or(&raw[..0], |range| &raw[range])
     }
 }
 
@@ -84,6 +104,8 @@ pub(crate) fn parse_rows(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte:
         block: Block::new(wanted.len()),
         bytes: Vec::new(),
         spans: Vec::new(),
+        first_line,
+        first_nan: None,
         error: None,
         end_byte,
         fast_rows: 0,
@@ -97,7 +119,9 @@ pub(crate) fn parse_rows(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte:
         column.reserve(estimate);
     }
     rows.block.lines.reserve(estimate);
-    rows.spans.reserve(estimate);
+    if plan.keep_spans {
+        rows.spans.reserve(estimate);
+    }
     if !matches!(rules.time, super::reader::TimeSource::None) {
         rows.block.t_ns.reserve(estimate);
     }
@@ -115,6 +139,7 @@ pub(crate) fn parse_rows(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte:
         let fast = slots
             .as_deref()
             .and_then(|s| rules.fast_row(&bytes[start..], s, &mut scratch, &mut scratch_d));
+        let fast_row = fast.is_some();
         let (span, t) = match fast {
             Some((t, len, taken)) => {
                 for (column, &v) in rows.block.values.iter_mut().zip(&scratch) {
@@ -163,8 +188,20 @@ pub(crate) fn parse_rows(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte:
             rows.block.t_ns.push(t);
             previous = Some(t);
         }
+        if rows.first_nan.is_none()
+            && !fast_row
+            && rows
+                .block
+                .values
+                .iter()
+                .any(|c| c.last().is_some_and(|v| v.is_nan()))
+        {
+            rows.first_nan = Some(rows.block.lines.len());
+        }
         rows.block.lines.push(no);
-        rows.spans.push(span);
+        if plan.keep_spans {
+            rows.spans.push(span);
+        }
     }
     for (column, d) in rows.block.values.iter_mut().zip(&divisors) {
         for (v, d) in column.iter_mut().zip(d) {
@@ -228,6 +265,7 @@ mod tests {
             },
             wanted,
             fast_path: true,
+            keep_spans: true,
         }
     }
 
@@ -245,9 +283,20 @@ mod tests {
         [true, false].map(|fast| {
             plan.fast_path = fast;
             let rows = parse_rows(plan, text.as_bytes().to_vec(), 1, 0);
-            let lines = (0..rows.block.len())
+            let lines: Vec<String> = (0..rows.block.len())
                 .map(|r| String::from_utf8_lossy(rows.line(r)).into_owned())
                 .collect();
+            // without spans, each line is found again from its number
+            plan.keep_spans = false;
+            let bare = parse_rows(plan, text.as_bytes().to_vec(), 1, 0);
+            plan.keep_spans = true;
+            assert!(bare.spans.is_empty());
+            for (r, line) in lines.iter().enumerate() {
+                assert_eq!(String::from_utf8_lossy(bare.line(r)), *line);
+            }
+            let first_nan =
+                (0..rows.block.len()).find(|&r| rows.block.values.iter().any(|c| c[r].is_nan()));
+            assert_eq!(rows.first_nan, first_nan);
             (
                 rows.block
                     .values

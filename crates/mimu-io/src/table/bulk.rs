@@ -43,6 +43,7 @@ impl TableReader {
             rules: self.owned_rules(),
             wanted: wanted.to_vec(),
             fast_path: true,
+            keep_spans: false,
         };
         let remaining = self.bytes_total().saturating_sub(self.bytes_read());
         let mut pipeline = Pipeline::new(plan, threads, remaining);
@@ -61,13 +62,8 @@ impl TableReader {
         if let Some(&t) = block.t_ns.first() {
             check_order(self.last_stamp(), t).map_err(|r| self.error_on(block.lines[0], r))?;
         }
-        // the first row with a cell that is not a number, in row order
-        let bad = block
-            .values
-            .iter()
-            .filter_map(|column| column.iter().position(|v| v.is_nan()))
-            .min();
-        if let Some(r) = bad {
+        // the first row with a cell that is not a number
+        if let Some(r) = rows.first_nan {
             let rules = self.rules();
             let line = rows.line(r);
             let mut cells = Vec::new();

@@ -27,6 +27,8 @@ pub(crate) struct Plan {
     pub wanted: Vec<usize>,
     /// Whether plain lines take the fast path (off only to test that it changes nothing).
     pub fast_path: bool,
+    /// Whether each row's line is kept as a span (for a reader that asks for cells' text).
+    pub keep_spans: bool,
 }
 
 /// A block of bytes to parse: its index, bytes, first line and the file offset after it.

@@ -644,6 +644,7 @@ impl TableReader {
                     rules: self.owned_rules(),
                     wanted,
                     fast_path: true,
+                    keep_spans: true,
                 };
                 self.pipeline = Some(Pipeline::new(plan, self.threads, remaining));
             }
