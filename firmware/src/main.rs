@@ -1,7 +1,8 @@
 //! QEMU self-test of the board's fusion path (lm3s6965evb, Cortex-M3, no FPU).
 //!
-//! 1. Runs the path the LPC1768 board runs per frame (14-byte bursts -> frame -> deg/s ->
-//!    `FusionChain`: bias removal, rotation, MMSE fuser, UFIR K = 1, N = 30, f32) on 200 frames
+//! 1. Runs the path the LPC1768 board runs per frame (14-byte bursts -> frame -> raw counts ->
+//!    `CountsChain`: bias removal, rotation, MMSE fuser, UFIR K = 1, N = 30, fixed point on
+//!    all-valid frames, f32 when a sensor is missing) on 200 frames
 //!    of 4 sensors embedded in flash, and compares every output bit for bit with the values the
 //!    host computed with the same code (`mimu-selftest`, run by `build.rs` at build time).
 //! 2. Writes every frame as a log record (mimu-log, no_std) into RAM, reads it back and compares.
@@ -25,7 +26,7 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use mimu_log::{Frame, Header, LogWriter, SensorSample, SliceSink, decode_record};
-use mimu_selftest::{SENSORS, chain, frame_from_bursts, process_burst, rates_dps};
+use mimu_selftest::{SENSORS, chain, frame_from_bursts, gyro_counts, process_burst};
 use vectors::{BURSTS, EXPECTED_FUSED, EXPECTED_RATE, FRAMES, MISSING};
 
 /// Semihosting console output.
@@ -70,7 +71,7 @@ fn spin(n: u32) {
     }
 }
 
-static mut RATES: [[[f32; 3]; SENSORS]; FRAMES] = [[[0.0; 3]; SENSORS]; FRAMES];
+static mut COUNTS: [[[i16; 3]; SENSORS]; FRAMES] = [[[0; 3]; SENSORS]; FRAMES];
 
 #[entry]
 fn main() -> ! {
@@ -134,54 +135,37 @@ fn main() -> ! {
         last[0], last[1], last[2]
     );
 
-    // The chain alone, on rates converted beforehand.
-    // SAFETY: the only reference to RATES, taken once in this single-threaded program.
-    let rates = unsafe { &mut *core::ptr::addr_of_mut!(RATES) };
-    let mut valid = [[[false; 3]; SENSORS]; 1];
+    // The parsing alone, and the chain alone on counts taken beforehand.
+    // SAFETY: the only reference to COUNTS, taken once in this single-threaded program.
+    let counts = unsafe { &mut *core::ptr::addr_of_mut!(COUNTS) };
+    let (t_parse, _) = ticks(|| {
+        for k in 0..FRAMES {
+            let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 0);
+            let _ = core::hint::black_box(f);
+        }
+    });
+    let mut valid = [[[false; 3]; SENSORS]; FRAMES];
     for k in 0..FRAMES {
         let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 0);
-        let (r, v) = rates_dps(&f.sensors);
-        rates[k] = r;
-        valid[0] = v;
+        (counts[k], valid[k]) = gyro_counts(&f.sensors);
     }
     let Ok(mut c2) = chain() else {
         fail(&mut o, "chain")
     };
-    let all_valid = [[true; 3]; SENSORS];
     let (t_chain, _) = ticks(|| {
-        for r in rates.iter() {
-            let _ = core::hint::black_box(c2.process_frame(core::hint::black_box(r), &all_valid));
+        for (q, v) in counts.iter().zip(&valid) {
+            let _ = core::hint::black_box(c2.process_counts(core::hint::black_box(q), v));
         }
     });
-
-    // Where the chain's instructions go: layer 1 alone and layer 2 alone on the same data.
-    let cal = mimu_selftest::calibration();
-    let var: [[f32; 3]; SENSORS] = core::array::from_fn(|i| cal[i].variance_dps2);
-    let Ok(fuser) = mimu_core::fuse::DiagonalFuser::<f32, SENSORS>::new(&var) else {
-        fail(&mut o, "fuser")
+    // The f32 general path alone (taken by the frames with a missing sensor).
+    let Ok(mut c3) = chain() else {
+        fail(&mut o, "chain")
     };
-    let (t_fuse, _) = ticks(|| {
-        for r in rates.iter() {
-            let _ = core::hint::black_box(fuser.fuse(core::hint::black_box(r), &all_valid));
-        }
-    });
-    let Ok(mut ufir) = mimu_core::ufir::PolyUfir::<f32, { mimu_selftest::CAPACITY }>::new(
-        mimu_core::ufir::PolyConfig::default(),
-    ) else {
-        fail(&mut o, "ufir")
-    };
-    let (t_ufir, _) = ticks(|| {
-        for r in rates.iter() {
-            for &y in &r[0] {
-                let _ = core::hint::black_box(ufir.push(core::hint::black_box(y)));
-            }
-        }
-    });
-    let (t_rot, _) = ticks(|| {
-        for r in rates.iter() {
-            for (c, y) in cal.iter().zip(r) {
-                let _ = core::hint::black_box(c.correct(core::hint::black_box(*y)));
-            }
+    let mut gone = [[true; 3]; SENSORS];
+    gone[2] = [false; 3];
+    let (t_general, _) = ticks(|| {
+        for q in counts.iter() {
+            let _ = core::hint::black_box(c3.process_counts(core::hint::black_box(q), &gone));
         }
     });
 
@@ -249,16 +233,15 @@ fn main() -> ! {
     );
     let _ = writeln!(
         o,
-        "{} instructions per frame (bursts -> frame -> deg/s -> chain; the chain alone: {}); exact under qemu -icount",
+        "{} instructions per frame (bursts -> frame -> counts -> chain; the chain alone: {}); exact under qemu -icount",
         libm_round(per_frame),
         libm_round(chain_per_frame)
     );
     let _ = writeln!(
         o,
-        "  of which: bias + rotation of 4 sensors {}, MMSE fuser {}, 3 UFIR filters {}",
-        per(t_rot),
-        per(t_fuse),
-        per(t_ufir)
+        "  of which: parsing 4 bursts into a frame {}; a frame with a missing sensor (f32 general path) {}",
+        per(t_parse),
+        per(t_general)
     );
     let op = |t: u32| libm_round(t as f32 * insn_per_tick / 1000.0);
     let _ = writeln!(

@@ -1,5 +1,5 @@
 //! The host side of the self-test: simulates the frames the firmware embeds, runs the same
-//! f32 path ([`crate::process_burst`]) and renders them as Rust source. The firmware's build
+//! path ([`crate::process_burst`]) and renders them as Rust source. The firmware's build
 //! script calls [`vectors`] and [`render`] on the host at every build, so the values the
 //! MCU must match always come from the very code it runs.
 //!
@@ -57,7 +57,7 @@ pub fn scenario(seed: u64) -> (Vec<[[u8; 14]; SENSORS]>, Vec<u8>) {
                 // y = R^T w + b + v
                 let rt_w: f64 = (0..3).map(|b| r[b][a] as f64 * w[b]).sum();
                 let y = rt_w + cal[i].bias_dps[a] as f64 + 0.3 * rng.next_normal();
-                words[4 + a] = lsb(y, GYRO_LSB_PER_DPS as f64);
+                words[4 + a] = lsb(y, GYRO_LSB_PER_DPS);
                 words[a] = lsb(
                     if a == 2 { 1.0 } else { 0.0 } + 0.002 * rng.next_normal(),
                     8192.0,
@@ -77,7 +77,7 @@ pub fn scenario(seed: u64) -> (Vec<[[u8; 14]; SENSORS]>, Vec<u8>) {
 /// The seed of the checked-in vectors.
 pub const SEED: u64 = 0x5EED_0006;
 
-/// Simulates the frames and runs the board's f32 path on them.
+/// Simulates the frames and runs the board's path on them.
 pub fn vectors() -> Result<Vectors, mimu_core::chain::ChainError> {
     let (bursts, missing) = scenario(SEED);
     let mut c = chain()?;

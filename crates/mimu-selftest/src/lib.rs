@@ -1,9 +1,11 @@
 //! The firmware self-test scenario, and the one frame-to-fusion path the board runs.
 //!
 //! The board reads 14-byte bursts from four MPU9150s, parses them
-//! ([`mpu9150::RawMeasurement::from_be_bytes`]) into a [`mimu_log::Frame`], converts the gyro
-//! to deg/s ([`rates_dps`]) and runs [`mimu_core::chain::FusionChain`] (bias removal, rotation,
-//! MMSE fuser, UFIR K = 1, N = 30, f32). [`process_burst`] is that path; the firmware calls it
+//! ([`mpu9150::RawMeasurement::from_be_bytes`]) into a [`mimu_log::Frame`], takes the raw gyro
+//! counts and their validity ([`gyro_counts`]) and runs [`mimu_core::chain::CountsChain`]
+//! (bias removal, rotation, MMSE fuser, UFIR K = 1, N = 30; the LSB scale folded into the
+//! all-valid map, in fixed point; f32 for a frame with a missing sensor). [`process_burst`] is
+//! that path; the firmware calls it
 //! on frames embedded in flash and the host ([`generate`], feature `std`) calls the very same
 //! function to compute the values the firmware must match bit for bit.
 //!
@@ -16,7 +18,7 @@
 //! let cal = mimu_selftest::calibration();
 //! for (b, s) in bursts.iter_mut().zip(&cal) {
 //!     for a in 0..3 {
-//!         let lsb = (s.bias_dps[a] * mimu_selftest::GYRO_LSB_PER_DPS) as i16;
+//!         let lsb = (s.bias_dps[a] as f64 * mimu_selftest::GYRO_LSB_PER_DPS) as i16;
 //!         b[8 + 2 * a..10 + 2 * a].copy_from_slice(&lsb.to_be_bytes());
 //!     }
 //! }
@@ -26,7 +28,7 @@
 #![cfg_attr(not(any(test, feature = "std")), no_std)]
 
 use mimu_core::calib::SensorCalib;
-use mimu_core::chain::{ChainError, ChainOutput, FusionChain};
+use mimu_core::chain::{ChainError, ChainOutput, CountsChain};
 use mimu_core::frame::Rotation;
 use mimu_core::ufir::PolyConfig;
 use mimu_log::{Frame, SensorSample, Status};
@@ -40,17 +42,17 @@ pub const SENSORS: usize = 4;
 /// Frames in the self-test (1 s at 200 Hz).
 pub const FRAMES: usize = 200;
 /// Gyro sensitivity at +-2000 deg/s (the paper's range), LSB per deg/s.
-pub const GYRO_LSB_PER_DPS: f32 = 16.4;
+pub const GYRO_LSB_PER_DPS: f64 = 16.4;
 /// Its reciprocal in f32, deg/s per LSB: the board multiplies by it (a soft-float division
 /// costs several times a multiplication on a Cortex-M3).
-pub const GYRO_DPS_PER_LSB: f32 = 1.0 / GYRO_LSB_PER_DPS;
+pub const GYRO_DPS_PER_LSB: f32 = (1.0 / GYRO_LSB_PER_DPS) as f32;
 /// The UFIR horizon (the paper's N_opt).
 pub const HORIZON: usize = 30;
 /// Filter capacity of the chain (>= [`HORIZON`]).
 pub const CAPACITY: usize = 32;
 
 /// The fusion chain the board runs.
-pub type BoardChain = FusionChain<f32, SENSORS, CAPACITY>;
+pub type BoardChain = CountsChain<SENSORS, CAPACITY>;
 
 /// The four sensors' calibration: biases (deg/s), per-sample variances ((deg/s)^2, from
 /// ARW values of the order of the paper's Table 4 at 200 Hz: var = ARW^2 fs) and mounting
@@ -73,14 +75,36 @@ pub fn calibration() -> [SensorCalib<f32>; SENSORS] {
     })
 }
 
-/// The board's chain: [`calibration`], K = 1, N = 30.
+/// The board's layer 2: K = 1, N = [`HORIZON`].
+pub const FILTER: PolyConfig = PolyConfig {
+    order: 1,
+    horizon: HORIZON,
+    shift: 0,
+};
+
+/// The board's chain: [`calibration`], [`FILTER`], [`GYRO_LSB_PER_DPS`].
 pub fn chain() -> Result<BoardChain, ChainError> {
-    let filter = PolyConfig {
-        order: 1,
-        horizon: HORIZON,
-        shift: 0,
-    };
-    FusionChain::new(&calibration(), filter)
+    board_chain(&calibration())
+}
+
+/// The board's chain for a calibration `cal` ([`FILTER`], [`GYRO_LSB_PER_DPS`]).
+pub fn board_chain(cal: &[SensorCalib<f32>]) -> Result<BoardChain, ChainError> {
+    CountsChain::new(cal, FILTER, GYRO_LSB_PER_DPS)
+}
+
+/// Whether a sample's gyro can be used: not MISSING and no BIT_ERROR (STALE data are valid).
+pub fn usable(s: &SensorSample) -> bool {
+    !s.status.contains(Status::MISSING) && !s.status.contains(Status::BIT_ERROR)
+}
+
+/// The raw gyro counts (LSB) and their validity ([`usable`], per sensor).
+pub fn gyro_counts(
+    sensors: &[SensorSample; SENSORS],
+) -> ([[i16; 3]; SENSORS], [[bool; 3]; SENSORS]) {
+    (
+        core::array::from_fn(|i| sensors[i].gyro),
+        core::array::from_fn(|i| [usable(&sensors[i]); 3]),
+    )
 }
 
 /// Gyro rates in deg/s (`raw * (1 / 16.4)`, [`GYRO_DPS_PER_LSB`]) and their validity: a sensor that is MISSING or had a
@@ -90,7 +114,7 @@ pub fn rates_dps(sensors: &[SensorSample; SENSORS]) -> ([[f32; 3]; SENSORS], [[b
     let mut valid = [[false; 3]; SENSORS];
     for i in 0..SENSORS {
         let s = &sensors[i];
-        let ok = !s.status.contains(Status::MISSING) && !s.status.contains(Status::BIT_ERROR);
+        let ok = usable(s);
         for a in 0..3 {
             rates[i][a] = s.gyro[a] as f32 * GYRO_DPS_PER_LSB;
             valid[i][a] = ok;
@@ -142,11 +166,11 @@ pub fn process_burst(
     Ok((frame, out))
 }
 
-/// The fusion part of the per-frame path: deg/s conversion and the chain.
+/// The fusion part of the per-frame path: the chain on the frame's raw gyro counts.
 pub fn process_frame(
     chain: &mut BoardChain,
     frame: &Frame<SENSORS>,
 ) -> Result<ChainOutput<f32>, ChainError> {
-    let (rates, valid) = rates_dps(&frame.sensors);
-    chain.process_frame(&rates, &valid)
+    let (counts, valid) = gyro_counts(&frame.sensors);
+    chain.process_counts(&counts, &valid)
 }

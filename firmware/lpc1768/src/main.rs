@@ -26,12 +26,10 @@ use core::sync::atomic::{AtomicU32, Ordering};
 use cortex_m_rt::entry;
 use embedded_sdmmc::{SdCard, TimeSource, Timestamp, VolumeManager};
 use mimu_core::calib::SensorCalib;
-use mimu_core::chain::FusionChain;
-use mimu_core::ufir::PolyConfig;
 use mimu_i2c_array::{Acquisition, LockStepI2c, Ticker, Timing};
 use mimu_log::sd::SdLogFile;
 use mimu_log::{EXTENSION_NOTE, Extension, Header, LogWriter};
-use mimu_selftest::{BoardChain, CAPACITY, HORIZON, SENSORS, rates_dps};
+use mimu_selftest::{BoardChain, SENSORS, board_chain, gyro_counts, rates_dps};
 use mpu9150::{Address, Config};
 
 /// Frames averaged at power-on for the gyro biases (the board must be still): 2 s.
@@ -142,9 +140,9 @@ fn main() -> ! {
             }
         }
         frames = frames.wrapping_add(1);
-        let (rates, valid) = rates_dps(&frame.sensors);
         match chain.as_mut() {
             None => {
+                let (rates, _) = rates_dps(&frame.sensors);
                 for (s, r) in bias_sum.iter_mut().zip(&rates) {
                     for a in 0..3 {
                         s[a] += r[a];
@@ -152,20 +150,12 @@ fn main() -> ! {
                 }
                 if frames == BIAS_FRAMES {
                     let bias = bias_sum.map(|s| s.map(|x| x / BIAS_FRAMES as f32));
-                    let filter = PolyConfig {
-                        order: 1,
-                        horizon: HORIZON,
-                        shift: 0,
-                    };
-                    chain = FusionChain::<f32, SENSORS, CAPACITY>::new(
-                        &board_calibration(&bias),
-                        filter,
-                    )
-                    .ok();
+                    chain = board_chain(&board_calibration(&bias)).ok();
                 }
             }
             Some(c) => {
-                if let Ok(out) = c.process_frame(&rates, &valid) {
+                let (counts, valid) = gyro_counts(&frame.sensors);
+                if let Ok(out) = c.process_counts(&counts, &valid) {
                     for (slot, r) in RATE_DPS_BITS.iter().zip(out.rate_dps) {
                         slot.store(r.to_bits(), Ordering::Relaxed);
                     }

@@ -26,7 +26,13 @@
 //! keeps the chain cheap on an FPU-less Cortex-M3, where every f32 operation is a library call.
 //! A frame with a masked sensor, or whose fast result is not finite (a non-finite reading),
 //! takes the general path above; the two agree to rounding.
+//!
+//! [`CountsChain`] is the same chain from raw int16 counts, with the LSB scale folded into the
+//! map and the all-valid path in fixed point (the firmware's per-frame path).
 use core::fmt;
+
+mod counts;
+pub use counts::CountsChain;
 
 use crate::calib::SensorCalib;
 use crate::fuse::{DiagonalFuser, FuseError, Fused, JointFuser, SensorFrame};
@@ -66,6 +72,14 @@ pub enum ChainError {
     Fuse(FuseError),
     /// A filter configuration error.
     Ufir(UfirError),
+    /// The fixed-point chain ([`CountsChain`]) runs layer 2 as the moving average only (K = 1).
+    FixedPointOrder {
+        /// The order asked for.
+        order: usize,
+    },
+    /// The fixed-point chain cannot represent this calibration and scale (a non-positive or
+    /// non-finite LSB scale, or coefficients too large for i32 even with 0 fractional bits).
+    FixedPointRange,
 }
 
 impl fmt::Display for ChainError {
@@ -73,6 +87,14 @@ impl fmt::Display for ChainError {
         match self {
             Self::Fuse(e) => write!(f, "fuser: {e}"),
             Self::Ufir(e) => write!(f, "filter: {e}"),
+            Self::FixedPointOrder { order } => write!(
+                f,
+                "the fixed-point chain filters with K = 1 (the moving average), not K = {order}"
+            ),
+            Self::FixedPointRange => write!(
+                f,
+                "the fixed-point chain cannot represent this calibration and LSB scale"
+            ),
         }
     }
 }
@@ -82,6 +104,7 @@ impl core::error::Error for ChainError {
         match self {
             Self::Fuse(e) => Some(e),
             Self::Ufir(e) => Some(e),
+            Self::FixedPointOrder { .. } | Self::FixedPointRange => None,
         }
     }
 }
@@ -280,18 +303,7 @@ impl<T: Real, const S: usize, const CAP: usize> FusionChain<T, S, CAP> {
         raw_dps: &[[T; 3]],
         valid: &[[bool; 3]],
     ) -> Result<ChainOutput<T>, ChainError> {
-        let n = self.n_sensors();
-        crate::fuse::check_len("rates", n, raw_dps.len())?;
-        crate::fuse::check_len("valid", n, valid.len())?;
-        let all_valid = valid.iter().all(|v| v[0] && v[1] && v[2]);
-        let fused = match all_valid.then(|| self.fast.fuse(raw_dps)).flatten() {
-            Some(rate) => Fused {
-                rate,
-                variance: self.fast.variance,
-                used: [n; 3],
-            },
-            None => self.fuse_general(raw_dps, valid)?,
-        };
+        let fused = self.fuse(raw_dps, valid)?;
         let mut filtered = [false; 3];
         for a in 0..3 {
             if fused.used[a] > 0 {
@@ -304,6 +316,24 @@ impl<T: Real, const S: usize, const CAP: usize> FusionChain<T, S, CAP> {
             fused,
             filtered,
         })
+    }
+
+    /// Steps 1-3 alone (layer 1, no filtering): the all-valid map when every sensor axis is
+    /// valid and the result finite, the general path otherwise. Same arguments as
+    /// [`Self::process_frame`].
+    pub fn fuse(&self, raw_dps: &[[T; 3]], valid: &[[bool; 3]]) -> Result<Fused<T>, ChainError> {
+        let n = self.n_sensors();
+        crate::fuse::check_len("rates", n, raw_dps.len())?;
+        crate::fuse::check_len("valid", n, valid.len())?;
+        let all_valid = valid.iter().all(|v| v[0] && v[1] && v[2]);
+        match all_valid.then(|| self.fast.fuse(raw_dps)).flatten() {
+            Some(rate) => Ok(Fused {
+                rate,
+                variance: self.fast.variance,
+                used: [n; 3],
+            }),
+            None => self.fuse_general(raw_dps, valid),
+        }
     }
 
     /// Steps 1-3 one by one, with the validity mask (lengths checked by the caller).
