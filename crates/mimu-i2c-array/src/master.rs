@@ -9,6 +9,15 @@
 //! `bit_error`. A lane that does not acknowledge its address is flagged `missing`; from then on
 //! the master leaves its SDA released, and the other lanes carry on.
 //!
+//! Bus clear. A target that lost track of a transaction (the master reset in the middle of a
+//! read, a glitch it took for clock edges) can hold its SDA low, and a held line blocks START
+//! and STOP on that lane. Before every transaction the master samples the SDA lanes with both
+//! lines released; if any reads low it runs the I2C specification's bus clear (UM10204 rev. 7,
+//! section 3.1.16): nine SCL pulses with SDA released, so the target shifts out what it was
+//! sending and sees a NACK, then a STOP. Then it samples again and goes on with the transaction
+//! (the retry) on the lanes that are free; a lane still held low is reported `missing` for this
+//! transaction, and the clear is tried again at the next one.
+//!
 //! What the bus cannot see: a data bit that a sensor sends wrong but holds steady through the
 //! whole high phase is a valid bit as far as I2C goes (the protocol has no check sum). Such
 //! errors are caught only above the bus, by plausibility; the log's CRC protects the data
@@ -79,6 +88,9 @@ pub struct Report {
     pub missing: u32,
     /// Lanes where a bit was not what it had to be.
     pub bit_error: u32,
+    /// Lanes found holding SDA low on an idle bus before the transaction (a bus clear was run;
+    /// those still held afterwards are also in `missing`).
+    pub held_low: u32,
 }
 
 impl Report {
@@ -180,6 +192,36 @@ impl<B: OpenDrainBus, D: DelayNs> LockStepI2c<B, D> {
         Ok(())
     }
 
+    /// Lanes of `lanes` whose SDA reads low although the master releases it (SCL released).
+    fn held(&mut self, lanes: u32) -> Result<u32, Error<B::Error>> {
+        self.bus.sda_write(0).map_err(Error::Pin)?;
+        self.scl_high()?;
+        Ok(!self.bus.sda_read().map_err(Error::Pin)? & lanes)
+    }
+
+    /// Before a transaction on `lanes`: if a lane is held low, the bus clear (nine SCL pulses
+    /// with SDA released, then STOP; see the module docs) and a second look. Records the held
+    /// lanes in `r.held_low`, those still held in `r.missing`; returns the lanes free to use.
+    fn clear_if_held(&mut self, lanes: u32, r: &mut Report) -> Result<u32, Error<B::Error>> {
+        let held = self.held(lanes)?;
+        if held == 0 {
+            return Ok(lanes);
+        }
+        r.held_low |= held;
+        for _ in 0..9 {
+            self.half();
+            self.bus.scl_low().map_err(Error::Pin)?;
+            self.half();
+            self.scl_high()?;
+        }
+        self.half();
+        self.bus.scl_low().map_err(Error::Pin)?;
+        self.stop()?;
+        let still = self.held(lanes)?;
+        r.missing |= still;
+        Ok(lanes & !still)
+    }
+
     /// STOP on every lane (also those dropped), so no target is left mid-transaction.
     fn stop(&mut self) -> Result<(), Error<B::Error>> {
         self.bus.sda_write(self.all).map_err(Error::Pin)?;
@@ -254,8 +296,8 @@ impl<B: OpenDrainBus, D: DelayNs> LockStepI2c<B, D> {
             lanes,
             ..Report::default()
         };
-        self.start(lanes)?;
-        let mut active = lanes;
+        let mut active = self.clear_if_held(lanes, &mut r)?;
+        self.start(active)?;
         for &b in core::iter::once(&(address << 1)).chain(bytes) {
             if active == 0 {
                 break;
@@ -283,7 +325,7 @@ impl<B: OpenDrainBus, D: DelayNs> LockStepI2c<B, D> {
             lanes,
             ..Report::default()
         };
-        let mut active = lanes;
+        let mut active = self.clear_if_held(lanes, &mut r)?;
         self.start(active)?;
         for b in [address << 1, register] {
             active = self.write_tracked(b, active, &mut r)?;
@@ -325,7 +367,7 @@ impl<B: OpenDrainBus, D: DelayNs> LockStepI2c<B, D> {
             lanes,
             ..Report::default()
         };
-        let mut active = lanes;
+        let mut active = self.clear_if_held(lanes, &mut r)?;
         let mut previous_read: Option<bool> = None;
         for o in 0..operations.len() {
             // Adjacent operations of one kind are one transfer: no START between them, and

@@ -105,6 +105,17 @@ impl Target {
         }
     }
 
+    /// Puts the target where a master reset in the middle of a read leaves it: transmitting a
+    /// byte (`byte`, its first bit on SDA now), so it holds SDA low whenever that bit is 0 until
+    /// it has been clocked through the byte and a NACK.
+    pub fn hang_mid_read(&mut self, byte: u8) {
+        self.phase = Phase::Tx;
+        self.shift = byte;
+        self.bit = 0;
+        self.sda_low = byte & 0x80 == 0;
+        self.master_acked = false;
+    }
+
     fn reg_byte(&mut self) -> u8 {
         let b = self.regs[(self.pointer & 0x7F) as usize];
         // The FIFO port does not increment.
@@ -253,6 +264,9 @@ impl World {
     /// A world with these targets, lines idle (high).
     pub fn new(targets: Vec<Target>, gpio_op_ns: u64) -> Sim {
         let n = targets.len();
+        // A target may start out holding SDA (`Target::hang_mid_read`): the lines start at
+        // their levels, without an edge.
+        let sda = targets.iter().map(|t| !(t.present && t.sda_low)).collect();
         Rc::new(RefCell::new(World {
             now_ns: 0,
             gpio_op_ns,
@@ -262,7 +276,7 @@ impl World {
             master_scl_low: false,
             master_sda_low: vec![false; n],
             scl: true,
-            sda: vec![true; n],
+            sda,
         }))
     }
 
