@@ -14,4 +14,11 @@ fn main() {
     let v = mimu_selftest::generate::vectors().expect("the self-test calibration is valid");
     fs::write(out.join("vectors.rs"), mimu_selftest::generate::render(&v))
         .expect("write vectors.rs");
+    let f =
+        mimu_selftest::generate::fault_vectors().expect("the fault detector's settings are valid");
+    fs::write(
+        out.join("fault_vectors.rs"),
+        mimu_selftest::generate::render_fault(&f),
+    )
+    .expect("write fault_vectors.rs");
 }

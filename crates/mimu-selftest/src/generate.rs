@@ -33,12 +33,24 @@ fn lsb(x: f64, per_unit: f64) -> i16 {
 
 /// Simulates the frames.
 pub fn scenario(seed: u64) -> (Vec<[[u8; 14]; SENSORS]>, Vec<u8>) {
+    simulate(seed, FRAMES, |k| {
+        if (100..=105).contains(&k) { 1 << 2 } else { 0 }
+    })
+}
+
+/// Simulates `frames` frames of the scenario's motion; `gone(k)` is the mask of sensors that
+/// do not answer in frame k.
+pub fn simulate(
+    seed: u64,
+    frames: usize,
+    gone: impl Fn(usize) -> u8,
+) -> (Vec<[[u8; 14]; SENSORS]>, Vec<u8>) {
     let cal = calibration();
     let mut rng = NormalStream::new(seed, 0);
-    let mut bursts = Vec::with_capacity(FRAMES);
-    let mut missing = Vec::with_capacity(FRAMES);
+    let mut bursts = Vec::with_capacity(frames);
+    let mut missing = Vec::with_capacity(frames);
     let two_pi = 2.0 * core::f64::consts::PI;
-    for k in 0..FRAMES {
+    for k in 0..frames {
         let t = k as f64 / 200.0;
         let w = [
             20.0 * libm::sin(two_pi * 0.5 * t),
@@ -46,7 +58,7 @@ pub fn scenario(seed: u64) -> (Vec<[[u8; 14]; SENSORS]>, Vec<u8>) {
             45.0 * libm::sin(two_pi * 0.5 * t),
         ];
         let mut frame = [[0u8; 14]; SENSORS];
-        let gone: u8 = if (100..=105).contains(&k) { 1 << 2 } else { 0 };
+        let gone = gone(k);
         for (i, bytes) in frame.iter_mut().enumerate() {
             if gone >> i & 1 != 0 {
                 continue;
@@ -56,7 +68,8 @@ pub fn scenario(seed: u64) -> (Vec<[[u8; 14]; SENSORS]>, Vec<u8>) {
             for a in 0..3 {
                 // y = R^T w + b + v
                 let rt_w: f64 = (0..3).map(|b| r[b][a] as f64 * w[b]).sum();
-                let y = rt_w + cal[i].bias_dps[a] as f64 + 0.3 * rng.next_normal();
+                let y =
+                    rt_w + cal[i].bias_dps[a] as f64 + crate::NOISE_DPS as f64 * rng.next_normal();
                 words[4 + a] = lsb(y, GYRO_LSB_PER_DPS);
                 words[a] = lsb(
                     if a == 2 { 1.0 } else { 0.0 } + 0.002 * rng.next_normal(),
@@ -151,5 +164,73 @@ pub fn render(v: &Vectors) -> String {
         s.push_str("];\n\n");
     }
     s.pop();
+    s
+}
+
+/// The seed of the fault scenario.
+pub const FAULT_SEED: u64 = 0x5EED_FA17;
+
+/// The fault scenario's frames and the host's outputs of the fault-tolerant path.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FaultVectors {
+    /// Per frame, per sensor, the 14 bytes read from 0x3B.
+    pub bursts: Vec<[[u8; 14]; SENSORS]>,
+    /// Per frame, the bits of the fused rate (deg/s, f32).
+    pub fused_bits: Vec<[u32; 3]>,
+    /// Per frame, the excluded sensor axes (bit 3 i + a).
+    pub excluded: Vec<u16>,
+}
+
+/// Simulates the fault scenario and runs the board's fault-tolerant path on it.
+pub fn fault_vectors() -> Result<FaultVectors, mimu_core::fault::FaultError> {
+    use crate::fault::{fault_frame, fault_fuser, scenario};
+    let cal = calibration();
+    let bursts = scenario(FAULT_SEED);
+    let mut fuser = fault_fuser()?;
+    let mut fused_bits = Vec::with_capacity(bursts.len());
+    let mut excluded = Vec::with_capacity(bursts.len());
+    for (k, b) in bursts.iter().enumerate() {
+        let f = crate::frame_from_bursts(b, 0, k as u32, 0);
+        let (fused, x) = fault_frame(&mut fuser, &cal, &f)?;
+        fused_bits.push(fused.rate.map(f32::to_bits));
+        excluded.push(x);
+    }
+    Ok(FaultVectors {
+        bursts,
+        fused_bits,
+        excluded,
+    })
+}
+
+/// Renders the fault vectors as Rust source (items only, for `include!`).
+pub fn render_fault(v: &FaultVectors) -> String {
+    use std::fmt::Write;
+    let mut s = String::new();
+    s.push_str("// Fault self-test vectors (mimu_selftest::generate::fault_vectors).\n\n");
+    let _ = writeln!(
+        s,
+        "/// Number of frames.\npub const FAULT_FRAMES: usize = {};\n",
+        v.bursts.len()
+    );
+    let _ = writeln!(
+        s,
+        "/// Per frame, per sensor, the 14 bytes read from register 0x3B.\npub static FAULT_BURSTS: [[[u8; 14]; {SENSORS}]; FAULT_FRAMES] = ["
+    );
+    for f in &v.bursts {
+        let _ = writeln!(s, "{f:?},");
+    }
+    s.push_str("];\n\n/// Per frame, the fused rate (deg/s) as f32 bits.\npub static FAULT_FUSED: [[u32; 3]; FAULT_FRAMES] = [\n");
+    for r in &v.fused_bits {
+        let _ = writeln!(s, "[{:#010x},{:#010x},{:#010x}],", r[0], r[1], r[2]);
+    }
+    s.push_str("];\n\n/// Per frame, the excluded sensor axes (bit 3 i + a).\npub static FAULT_EXCLUDED: [u16; FAULT_FRAMES] = [");
+    s.push_str(
+        &v.excluded
+            .iter()
+            .map(|x| format!("{x}"))
+            .collect::<Vec<_>>()
+            .join(","),
+    );
+    s.push_str("];\n");
     s
 }

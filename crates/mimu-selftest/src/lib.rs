@@ -34,6 +34,8 @@ use mimu_core::ufir::PolyConfig;
 use mimu_log::{Frame, SensorSample, Status};
 use mpu9150::RawMeasurement;
 
+pub mod board;
+pub mod fault;
 #[cfg(feature = "std")]
 pub mod generate;
 
@@ -46,6 +48,8 @@ pub const GYRO_LSB_PER_DPS: f64 = 16.4;
 /// Its reciprocal in f32, deg/s per LSB: the board multiplies by it (a soft-float division
 /// costs several times a multiplication on a Cortex-M3).
 pub const GYRO_DPS_PER_LSB: f32 = (1.0 / GYRO_LSB_PER_DPS) as f32;
+/// White noise of each simulated gyro axis in the self-test scenarios, deg/s per sample.
+pub const NOISE_DPS: f32 = 0.3;
 /// The UFIR horizon (the paper's N_opt).
 pub const HORIZON: usize = 30;
 /// Filter capacity of the chain (>= [`HORIZON`]).

@@ -29,7 +29,8 @@ use mimu_core::calib::SensorCalib;
 use mimu_i2c_array::{Acquisition, LockStepI2c, Ticker, Timing};
 use mimu_log::sd::SdLogFile;
 use mimu_log::{EXTENSION_NOTE, Extension, Header, LogWriter};
-use mimu_selftest::{BoardChain, SENSORS, board_chain, gyro_counts, rates_dps};
+use mimu_selftest::SENSORS;
+use mimu_selftest::board::{BoardFusion, BootBias};
 use mpu9150::{Address, Config};
 
 /// Frames averaged at power-on for the gyro biases (the board must be still): 2 s.
@@ -41,6 +42,9 @@ const FLUSH_EVERY: u32 = 200;
 /// later output task.
 pub static RATE_DPS_BITS: [AtomicU32; 3] =
     [AtomicU32::new(0), AtomicU32::new(0), AtomicU32::new(0)];
+/// Bit i: sensor i gave no valid sample during the bias window and is left out of the fusion
+/// (set once, at the end of the window).
+pub static LEFT_OUT: AtomicU32 = AtomicU32::new(0);
 /// Frames logged; frames that could not be written.
 pub static LOGGED: AtomicU32 = AtomicU32::new(0);
 /// Frames the SD card refused.
@@ -65,12 +69,12 @@ impl TimeSource for FixedTime {
 /// The sensors' mounting and noise: all four mounted alike (identity rotations) with
 /// per-sample variances from an ARW of 0.005 deg/sqrt(s) at 200 Hz. Replace with the values
 /// `mimu calibrate` finds for the board.
-fn board_calibration(bias_dps: &[[f32; 3]; SENSORS]) -> [SensorCalib<f32>; SENSORS] {
-    core::array::from_fn(|i| SensorCalib {
-        bias_dps: bias_dps[i],
+fn board_calibration(_sensor: usize, bias_dps: [f32; 3]) -> SensorCalib<f32> {
+    SensorCalib {
+        bias_dps,
         variance_dps2: [0.005 * 0.005 * 200.0; 3],
         rotation: mimu_core::frame::Rotation::identity(),
-    })
+    }
 }
 
 #[entry]
@@ -121,8 +125,8 @@ fn main() -> ! {
     };
 
     let mut timer = ticker::FrameTimer::start(clock::CPU_HZ, 200);
-    let mut bias_sum = [[0.0f32; 3]; SENSORS];
-    let mut chain: Option<BoardChain> = None;
+    let mut bias = BootBias::new();
+    let mut fusion: Option<BoardFusion> = None;
     let mut frames = 0u32;
     loop {
         let (seq, t_us) = timer.wait_tick();
@@ -140,22 +144,22 @@ fn main() -> ! {
             }
         }
         frames = frames.wrapping_add(1);
-        match chain.as_mut() {
+        match fusion.as_mut() {
             None => {
-                let (rates, _) = rates_dps(&frame.sensors);
-                for (s, r) in bias_sum.iter_mut().zip(&rates) {
-                    for a in 0..3 {
-                        s[a] += r[a];
-                    }
-                }
-                if frames == BIAS_FRAMES {
-                    let bias = bias_sum.map(|s| s.map(|x| x / BIAS_FRAMES as f32));
-                    chain = board_chain(&board_calibration(&bias)).ok();
+                // Only each sensor's valid samples enter its bias (mimu_selftest::board).
+                bias.push(&frame);
+                if bias.frames() == BIAS_FRAMES {
+                    let b = bias.bias_dps();
+                    let gone = (0..SENSORS)
+                        .filter(|&i| b[i].is_none())
+                        .fold(0, |m, i| m | 1 << i);
+                    LEFT_OUT.store(gone, Ordering::Relaxed);
+                    // No sensor at all: the board keeps logging and never fuses.
+                    fusion = BoardFusion::new(&b, board_calibration).ok();
                 }
             }
-            Some(c) => {
-                let (counts, valid) = gyro_counts(&frame.sensors);
-                if let Ok(out) = c.process_counts(&counts, &valid) {
+            Some(f) => {
+                if let Ok(out) = f.process(&frame) {
                     for (slot, r) in RATE_DPS_BITS.iter().zip(out.rate_dps) {
                         slot.store(r.to_bits(), Ordering::Relaxed);
                     }

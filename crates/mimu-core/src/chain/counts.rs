@@ -26,8 +26,9 @@
 //! filtered rate is `fl32(fl32(sum) * fl32(2^-F / n))`. The sum is exact, so nothing drifts and
 //! nothing is recomputed.
 //!
-//! Outputs are f32: the fused rate `fl32(fl32(Z) 2^-F)` (one rounding; the power of two is
-//! exact) or the general path's f32 value, and the filtered rate above.
+//! Outputs are f32: the fused rate `fl32(fl32(Z) 2^-F)` (one rounding; the product by the
+//! power of two is exact, and done as a shift of the exponent field) or the general path's f32
+//! value, and the filtered rate above.
 //!
 //! Error bound against the f64 chain ([`FusionChain<f64>`] on `q s`, same calibration widened
 //! to f64), for an all-valid frame with rate `z` (deg/s):
@@ -133,15 +134,25 @@ pub struct CountsChain<const S: usize, const CAP: usize> {
     dps_per_lsb: f32,
     map: CountsMap<S>,
     frac_bits: u32,
-    /// `2^F` and `2^-F` in f32 (exact).
+    /// `2^F` in f32 (exact).
     to_q: f32,
-    from_q: f32,
     /// `fl32(2^-F / n)` for n = 1..=N.
     mean_scale: [f32; CAP],
     variance: [f32; 3],
     horizon: usize,
     windows: [IntWindow<CAP>; 3],
     last: [f32; 3],
+}
+
+/// `x 2^-f` for an integer-valued `x` (0 or |x| >= 1) and f <= [`MAX_FRAC_BITS`]: the exponent
+/// field lowered by f, which is exactly the f32 product by the power of two (the result stays
+/// normal: |x| >= 1 has a biased exponent >= 127 > f), without a soft-float multiplication.
+#[inline]
+fn times_pow2_neg(x: f32, f: u32) -> f32 {
+    if x == 0.0 {
+        return x;
+    }
+    f32::from_bits(x.to_bits() - (f << 23))
 }
 
 /// `2^e` in f64, for |e| < 1023.
@@ -203,7 +214,6 @@ impl<const S: usize, const CAP: usize> CountsChain<S, CAP> {
             map,
             frac_bits,
             to_q: pow2(frac_bits as i32) as f32,
-            from_q: from_q as f32,
             mean_scale,
             variance: map64.variance.map(|v| v as f32),
             horizon,
@@ -246,7 +256,7 @@ impl<const S: usize, const CAP: usize> CountsChain<S, CAP> {
                 for t in &self.map.terms[a].as_flattened()[..self.map.len[a]] {
                     z += t.coef as i64 * q[t.index as usize] as i64;
                 }
-                rate[a] = z as f32 * self.from_q;
+                rate[a] = times_pow2_neg(z as f32, self.frac_bits);
                 self.filter(a, z);
             }
             let fused = Fused {
@@ -395,6 +405,26 @@ mod tests {
                 CountsChain::<1, 16>::new(&s, PolyConfig::default(), bad).unwrap_err(),
                 ChainError::FixedPointRange
             );
+        }
+    }
+
+    #[test]
+    fn the_exponent_shift_is_the_product_by_the_power_of_two() {
+        for f in [0, 1, 20, 36, MAX_FRAC_BITS] {
+            let p = pow2(-(f as i32)) as f32;
+            for z in [
+                0i64,
+                1,
+                -1,
+                3,
+                1 << 40,
+                -(1 << 62) + 12345,
+                i64::MAX,
+                987_654_321_987,
+            ] {
+                let x = z as f32;
+                assert_eq!(times_pow2_neg(x, f).to_bits(), (x * p).to_bits(), "{z} {f}");
+            }
         }
     }
 
