@@ -143,6 +143,13 @@ impl FrameReader for MimuLogReader {
                 }
                 return Ok(false);
             }
+            // A fused-output record (type 2, format 1.1, streamed by the board beside the
+            // frames) is intact data, not damage; the frames hold what is read here.
+            if n >= 2 && mimu_log::check_output(self.win.bytes(), n).is_ok() {
+                self.close_damage();
+                self.win.consume(rec_len);
+                continue;
+            }
             // decode_record checks sync, type, count and CRC before it decodes.
             let Ok((_, t_us)) = decode_record(self.win.bytes(), &mut self.sensors) else {
                 if self.damage_start.is_none() {
@@ -239,6 +246,31 @@ mod tests {
             out.push(f.clone());
         }
         (out, r.stats())
+    }
+
+    #[test]
+    fn output_records_between_the_frames_are_skipped_cleanly() {
+        let path = std::env::temp_dir().join(format!("mimu-log-out-{}.bin", std::process::id()));
+        let bytes = write_log(&path, 20, None);
+        // after every frame record, a fused-output record as the board streams it
+        let header_len = bytes.len() - 20 * 84;
+        let mut with = bytes[..header_len].to_vec();
+        for (k, rec) in bytes[header_len..].chunks(84).enumerate() {
+            with.extend_from_slice(rec);
+            let o = mimu_log::OutputRecord {
+                sequence: k as u32,
+                ..Default::default()
+            };
+            let mut b = [0u8; 84];
+            o.encode(&mut b, 4).unwrap();
+            with.extend_from_slice(&b);
+        }
+        std::fs::write(&path, &with).unwrap();
+        let (frames, stats) = read_all(&path);
+        std::fs::remove_file(&path).ok();
+        assert_eq!(frames.len(), 20);
+        assert_eq!(stats.skipped_bytes, 0);
+        assert_eq!(stats.damaged_tail_offset, None);
     }
 
     #[test]

@@ -1,12 +1,12 @@
 //! The file header: what the records mean (see `docs/log-format.md`).
 //!
-//! Layout (little-endian), version 1.0:
+//! Layout (little-endian), version 1.1 (1.0 plus the output record type, same header):
 //!
 //! | offset | size | field |
 //! |---|---|---|
 //! | 0 | 8 | magic `MIMULOG\0` |
 //! | 8 | 1 | format major version (1) |
-//! | 9 | 1 | format minor version (0) |
+//! | 9 | 1 | format minor version (1) |
 //! | 10 | 2 | header length in bytes, extensions and CRC included (>= 64) |
 //! | 12 | 2 | record length in bytes (`20 + 16 * sensor_count`) |
 //! | 14 | 1 | sensor count (1..=32) |
@@ -28,7 +28,7 @@ pub const MAGIC: [u8; 8] = *b"MIMULOG\0";
 pub const VERSION_MAJOR: u8 = 1;
 /// The format minor version this crate writes. Minor versions only add extensions or use
 /// reserved bytes; a reader accepts every minor version of its major version.
-pub const VERSION_MINOR: u8 = 0;
+pub const VERSION_MINOR: u8 = 1;
 /// The size of the fixed part of the header, before the extensions.
 pub const FIXED_HEADER_LEN: usize = 60;
 /// The smallest header: the fixed part and the CRC.

@@ -10,6 +10,9 @@
 //! - [`read_file`], [`read_bytes`] (feature `std`): the host reader. It recovers every intact
 //!   record of a truncated or corrupted file and reports gaps (missing sequence numbers) and
 //!   damaged byte runs with their offsets.
+//! - [`OutputRecord`]: the fused-output record (type 2) the board streams beside the frames.
+//! - [`StreamDecoder`] (feature `std`): a live byte stream (serial, TCP) into headers and
+//!   records, resynchronising on the next header or record after lost or damaged bytes.
 //! - [`sd`] (feature `sdmmc`): writes a log to a FAT file system through `embedded-sdmmc`.
 //!
 //! # Examples
@@ -36,16 +39,20 @@ extern crate alloc;
 
 pub mod crc;
 pub mod header;
+pub mod output;
 #[cfg(feature = "std")]
 pub mod reader;
 pub mod record;
 #[cfg(feature = "sdmmc")]
 pub mod sd;
+#[cfg(feature = "std")]
+pub mod stream;
 pub mod writer;
 
 pub use header::{
     EXTENSION_NOTE, Extension, Header, HeaderError, MAX_SENSORS, accel_lsb_per_g, gyro_lsb_per_dps,
 };
+pub use output::{OutputRecord, RECORD_OUTPUT, check_output};
 #[cfg(feature = "std")]
 pub use reader::{
     Damage, DamageKind, Gap, Log, OwnedExtension, ReadError, Record, SequenceBreak, read_bytes,
@@ -55,4 +62,6 @@ pub use record::{
     Frame, MAX_RECORD_LEN, RecordError, SensorSample, Status, check_record, decode_record,
     encode_record, record_len,
 };
+#[cfg(feature = "std")]
+pub use stream::{StreamDecoder, StreamItem};
 pub use writer::{BufferFull, LogWriter, Sink, SliceSink, WriteError};

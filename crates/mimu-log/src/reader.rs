@@ -11,6 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use crate::header::{Header, HeaderError};
+use crate::output::OutputRecord;
 use crate::record::{SensorSample, check_record, decode_record};
 
 /// A header extension, owned.
@@ -86,8 +87,10 @@ pub struct Log {
     pub header_len: usize,
     /// The header's extensions.
     pub extensions: Vec<OwnedExtension>,
-    /// Every intact record, in file order.
+    /// Every intact frame record, in file order.
     pub records: Vec<Record>,
+    /// Every intact fused-output record (type 2, format 1.1), in file order.
+    pub outputs: Vec<OutputRecord>,
     /// Missing sequence numbers between consecutive records.
     pub gaps: Vec<Gap>,
     /// Damaged byte runs.
@@ -179,6 +182,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Log, HeaderError> {
     let n = header.sensor_count as usize;
     let rec_len = header.record_len();
     let mut records = Vec::with_capacity((bytes.len() - header_len) / rec_len);
+    let mut outputs = Vec::new();
     let mut damaged = Vec::new();
     let mut damage_start: Option<usize> = None;
     let mut pos = header_len;
@@ -192,7 +196,11 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Log, HeaderError> {
         }
     };
     while pos + rec_len <= bytes.len() {
-        if check_record(&bytes[pos..], n).is_ok() {
+        if let Ok(o) = OutputRecord::decode(&bytes[pos..], n) {
+            close(&mut damage_start, pos, &mut damaged);
+            outputs.push(o);
+            pos += rec_len;
+        } else if check_record(&bytes[pos..], n).is_ok() {
             close(&mut damage_start, pos, &mut damaged);
             let mut sensors = vec![SensorSample::default(); n];
             // check_record passed, so decoding cannot fail.
@@ -250,6 +258,7 @@ pub fn read_bytes(bytes: &[u8]) -> Result<Log, HeaderError> {
         header_len,
         extensions,
         records,
+        outputs,
         gaps,
         damaged,
         sequence_breaks,

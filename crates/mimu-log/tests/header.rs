@@ -34,7 +34,7 @@ fn fixed_layout_offsets() {
     let mut buf = [0u8; 64];
     header().encode(&[], &mut buf).unwrap();
     assert_eq!(&buf[0..8], b"MIMULOG\0");
-    assert_eq!(buf[8..10], [1, 0]);
+    assert_eq!(buf[8..10], [1, 1]);
     assert_eq!(u16::from_le_bytes([buf[10], buf[11]]), 64);
     assert_eq!(u16::from_le_bytes([buf[12], buf[13]]), 84);
     assert_eq!(buf[14], 4);
@@ -62,7 +62,7 @@ fn every_bad_header_is_a_typed_error() {
     b[8] = 2;
     assert_eq!(
         read_bytes(&b).unwrap_err(),
-        HeaderError::UnsupportedVersion { major: 2, minor: 0 }
+        HeaderError::UnsupportedVersion { major: 2, minor: 1 }
     );
     let mut b = good;
     b[16] ^= 1;

@@ -38,6 +38,7 @@ pub mod board;
 pub mod fault;
 #[cfg(feature = "std")]
 pub mod generate;
+pub mod stream;
 
 /// Sensors on the board.
 pub const SENSORS: usize = 4;
