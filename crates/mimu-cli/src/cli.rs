@@ -41,4 +41,6 @@ pub enum Command {
     Convert(commands::convert::Args),
     /// Each sensor's rate against the fused rate over time, plus a zoom (the paper's Figs 6-7).
     Plot(commands::plot::Args),
+    /// Records the board's live stream (serial device, tcp:HOST:PORT or - for stdin) as a log.
+    Record(commands::record::Args),
 }

@@ -19,6 +19,7 @@
 //!   [`horizon_noise`]: the fused noise statistics they use.
 //! - [`info`]: what a log holds, in one streaming pass (statistics, saturation, stuck runs,
 //!   intervals, integrated sections).
+//! - [`record`]: the board's live stream (serial, TCP, stdin) written as a mimu log.
 //! - [`simulate`]: a seeded array simulation written as a log and its truth.
 //! - [`saturation`]: the clip level of the part (32767 LSB at its full scale).
 //! - [`reproduce`]: the paper's experiments, report and figures; [`plot`]: the figures (SVG or
@@ -43,6 +44,7 @@ pub mod methods;
 pub mod paths;
 pub mod pipeline;
 pub mod plot;
+pub mod record;
 pub mod reproduce;
 pub mod saturation;
 pub mod simulate;

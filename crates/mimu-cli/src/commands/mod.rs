@@ -17,6 +17,7 @@ pub mod log_input;
 pub mod methods;
 pub use mimu::paths;
 pub mod plot;
+pub mod record;
 pub mod reproduce;
 pub mod simulate;
 
@@ -34,5 +35,6 @@ pub fn run(cli: Cli) -> anyhow::Result<ExitCode> {
         Command::Compare(args) => compare::run(args),
         Command::Convert(args) => convert::run(args),
         Command::Plot(args) => plot::run(args),
+        Command::Record(args) => record::run(args),
     }
 }
