@@ -39,6 +39,8 @@ pub mod fault;
 #[cfg(feature = "std")]
 pub mod generate;
 pub mod stream;
+#[cfg(feature = "std")]
+pub mod verify;
 
 /// Sensors on the board.
 pub const SENSORS: usize = 4;
