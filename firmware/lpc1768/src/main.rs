@@ -20,6 +20,7 @@ mod i2c_port;
 mod reg;
 mod sd_spi;
 mod ticker;
+mod uart;
 
 use core::sync::atomic::{AtomicU32, Ordering};
 
@@ -31,12 +32,16 @@ use mimu_log::sd::SdLogFile;
 use mimu_log::{EXTENSION_NOTE, Extension, Header, LogWriter};
 use mimu_selftest::SENSORS;
 use mimu_selftest::board::{BoardFusion, BootBias};
+use mimu_selftest::stream::{FRAME_BYTES, HEADER_EVERY, frame_records};
 use mpu9150::{Address, Config};
 
 /// Frames averaged at power-on for the gyro biases (the board must be still): 2 s.
 const BIAS_FRAMES: u32 = 400;
 /// The log's directory entry is updated every second.
 const FLUSH_EVERY: u32 = 200;
+/// Stream the raw frame records on UART0 too (they are in the SD log already; with them the
+/// UART is busy 1.8 ms per 5 ms frame instead of 0.9 ms).
+const STREAM_RAW: bool = false;
 
 /// The latest fused and filtered body rate, deg/s as f32 bits (x, y, z), for a debugger or a
 /// later output task.
@@ -124,6 +129,8 @@ fn main() -> ! {
         Err(_) => None,
     };
 
+    let mut uart = uart::Uart0::new();
+    let mut stream = Stream::new();
     let mut timer = ticker::FrameTimer::start(clock::CPU_HZ, 200);
     let mut bias = BootBias::new();
     let mut fusion: Option<BoardFusion> = None;
@@ -156,6 +163,7 @@ fn main() -> ! {
                     LEFT_OUT.store(gone, Ordering::Relaxed);
                     // No sensor at all: the board keeps logging and never fuses.
                     fusion = BoardFusion::new(&b, board_calibration).ok();
+                    stream.left_out(gone as u8);
                 }
             }
             Some(f) => {
@@ -163,8 +171,61 @@ fn main() -> ! {
                     for (slot, r) in RATE_DPS_BITS.iter().zip(out.rate_dps) {
                         slot.store(r.to_bits(), Ordering::Relaxed);
                     }
+                    stream.send(&mut uart, &frame, &out, f.used_mask());
                 }
             }
+        }
+    }
+}
+
+/// The live output on UART0 (`mimu_selftest::stream`): the header every second, with a note
+/// once the bias window has left sensors out, and every fused frame's records.
+struct Stream {
+    header: [u8; 128],
+    header_len: usize,
+    frames: u32,
+    buf: [u8; FRAME_BYTES],
+}
+
+impl Stream {
+    fn new() -> Self {
+        let mut s = Stream {
+            header: [0; 128],
+            header_len: 0,
+            frames: 0,
+            buf: [0; FRAME_BYTES],
+        };
+        s.left_out(0);
+        s
+    }
+
+    /// Sets the header's note: which sensors the bias window left out of the fusion.
+    fn left_out(&mut self, mask: u8) {
+        let mut note = *b"left out of the fusion (no valid sample in the bias window): - - - -";
+        let n = note.len();
+        for i in 0..SENSORS {
+            if mask >> i & 1 != 0 {
+                note[n - 7 + 2 * i] = b'0' + i as u8;
+            }
+        }
+        let note = if mask == 0 { None } else { Some(&note[..]) };
+        self.header_len =
+            mimu_selftest::stream::header(&mut self.header, b"lpc1768-mimu", note).unwrap_or(0);
+    }
+
+    fn send(
+        &mut self,
+        uart: &mut uart::Uart0,
+        frame: &mimu_log::Frame<SENSORS>,
+        out: &mimu_core::chain::ChainOutput<f32>,
+        in_fusion: u8,
+    ) {
+        if self.frames.is_multiple_of(HEADER_EVERY) {
+            uart.send(&self.header[..self.header_len]);
+        }
+        self.frames = self.frames.wrapping_add(1);
+        if let Ok(n) = frame_records(&mut self.buf, frame, out, in_fusion, STREAM_RAW) {
+            uart.send(&self.buf[..n]);
         }
     }
 }

@@ -16,8 +16,10 @@ pub mod sc {
     pub const PLL0STAT: usize = BASE + 0x088;
     /// PLL0 feed: 0xAA then 0x55 makes PLL0CON/PLL0CFG changes take effect.
     pub const PLL0FEED: usize = BASE + 0x08C;
-    /// Peripheral power: bit 21 SSP0.
+    /// Peripheral power: bit 3 UART0, bit 21 SSP0.
     pub const PCONP: usize = BASE + 0x0C4;
+    /// Peripheral clock selection 0: PCLK_UART0 in bits 7:6 (01 = CCLK).
+    pub const PCLKSEL0: usize = BASE + 0x1A8;
     /// CPU clock divider: CCLK = PLL0 output / (CCLKSEL + 1).
     pub const CCLKCFG: usize = BASE + 0x104;
     /// PLL0 clock source: 1 = main oscillator.
@@ -70,6 +72,23 @@ pub mod ssp0 {
     pub const SR: usize = BASE + 0x0C;
     /// Clock prescaler (even, 2..=254): SCK = PCLK / (CPSR * (SCR + 1)).
     pub const CPSR: usize = BASE + 0x10;
+}
+
+/// UART0 (16C550-like, UM10360 chapter 14).
+pub mod uart0 {
+    const BASE: usize = 0x4000_C000;
+    /// Transmit holding register (write, DLAB = 0) / divisor latch LSB (DLAB = 1).
+    pub const THR_DLL: usize = BASE + 0x00;
+    /// Divisor latch MSB (DLAB = 1) / interrupt enable (DLAB = 0).
+    pub const DLM_IER: usize = BASE + 0x04;
+    /// FIFO control (write): bit 0 enable, bits 1-2 reset RX/TX FIFOs.
+    pub const FCR: usize = BASE + 0x08;
+    /// Line control: bits 1:0 word length (11 = 8 bits), bit 7 DLAB.
+    pub const LCR: usize = BASE + 0x0C;
+    /// Line status: bit 5 THRE (transmit FIFO empty).
+    pub const LSR: usize = BASE + 0x14;
+    /// Fractional divider: DIVADDVAL in bits 3:0, MULVAL in bits 7:4.
+    pub const FDR: usize = BASE + 0x28;
 }
 
 /// SysTick (Cortex-M3 core).
