@@ -143,84 +143,17 @@ fn main() -> ! {
         last[0], last[1], last[2]
     );
 
-    // The parsing alone, and the chain alone on counts taken beforehand.
-    // SAFETY: the only reference to COUNTS, taken once in this single-threaded program.
-    let counts = unsafe { &mut *core::ptr::addr_of_mut!(COUNTS) };
-    let (t_parse, _) = ticks(|| {
-        for k in 0..FRAMES {
-            let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 0);
-            let _ = core::hint::black_box(f);
-        }
-    });
-    let mut valid = [[[false; 3]; SENSORS]; FRAMES];
-    for k in 0..FRAMES {
-        let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 0);
-        (counts[k], valid[k]) = gyro_counts(&f.sensors);
-    }
-    let Ok(mut c2) = chain() else {
-        fail(&mut o, "chain")
-    };
-    let (t_chain, _) = ticks(|| {
-        for (q, v) in counts.iter().zip(&valid) {
-            let _ = core::hint::black_box(c2.process_counts(core::hint::black_box(q), v));
-        }
-    });
-    // The f32 general path alone (taken by the frames with a missing sensor).
-    let Ok(mut c3) = chain() else {
-        fail(&mut o, "chain")
-    };
-    let mut gone = [[true; 3]; SENSORS];
-    gone[2] = [false; 3];
-    let (t_general, _) = ticks(|| {
-        for q in counts.iter() {
-            let _ = core::hint::black_box(c3.process_counts(core::hint::black_box(q), &gone));
-        }
-    });
-
-    // The price of one soft-float operation (the Cortex-M3 has no FPU), loop overhead included.
-    let mut x = core::hint::black_box(1.000_001f32);
-    let y = core::hint::black_box(0.999_999f32);
-    let (t_add, _) = ticks(|| {
-        for _ in 0..1000 {
-            x = core::hint::black_box(x + y);
-        }
-    });
-    let (t_mul, _) = ticks(|| {
-        for _ in 0..1000 {
-            x = core::hint::black_box(x * y);
-        }
-    });
-    let (t_div, _) = ticks(|| {
-        for _ in 0..1000 {
-            x = core::hint::black_box(x / y);
-        }
-    });
+    let Parts {
+        t_parse,
+        t_chain,
+        t_general,
+        t_add,
+        t_mul,
+        t_div,
+    } = parts(&mut o);
 
     // 2. Log records through the no_std writer and back.
-    let mut log_buf = [0u8; 64 + 84 * 32];
-    let header = Header::new(SENSORS as u8, 200_000, 2000, 4, 1, b"qemu-selftest");
-    let mut log_errors = 0usize;
-    match LogWriter::new(SliceSink::new(&mut log_buf), &header, &[]) {
-        Ok(mut w) => {
-            for k in 0..32 {
-                let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 5_000 * k as u64);
-                if w.write_frame(&f).is_err() {
-                    log_errors += 1;
-                }
-            }
-            let bytes = w.sink().written();
-            for k in 0..32 {
-                let mut back = [SensorSample::default(); SENSORS];
-                let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 5_000 * k as u64);
-                match decode_record(&bytes[64 + 84 * k..], &mut back) {
-                    Ok((seq, t)) if seq == k as u32 && t == f.timestamp_us && back == f.sensors => {
-                    }
-                    _ => log_errors += 1,
-                }
-            }
-        }
-        Err(_) => log_errors += 1,
-    }
+    let log_errors = log_check();
     let _ = writeln!(
         o,
         "log records written and read back: {} errors",
@@ -272,6 +205,112 @@ fn main() -> ! {
     loop {
         cortex_m::asm::wfi();
     }
+}
+
+/// SysTick ticks of the parts of step 1, and of one soft-float operation (x 1000).
+struct Parts {
+    t_parse: u32,
+    t_chain: u32,
+    t_general: u32,
+    t_add: u32,
+    t_mul: u32,
+    t_div: u32,
+}
+
+/// Times the parsing alone, the chain alone (on counts taken beforehand), the f32 general path
+/// alone, and the soft-float operations.
+fn parts(o: &mut Out) -> Parts {
+    // The parsing alone, and the chain alone on counts taken beforehand.
+    // SAFETY: the only reference to COUNTS, taken once in this single-threaded program.
+    let counts = unsafe { &mut *core::ptr::addr_of_mut!(COUNTS) };
+    let (t_parse, _) = ticks(|| {
+        for k in 0..FRAMES {
+            let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 0);
+            let _ = core::hint::black_box(f);
+        }
+    });
+    let mut valid = [[[false; 3]; SENSORS]; FRAMES];
+    for k in 0..FRAMES {
+        let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 0);
+        (counts[k], valid[k]) = gyro_counts(&f.sensors);
+    }
+    let Ok(mut c2) = chain() else {
+        fail(o, "chain")
+    };
+    let (t_chain, _) = ticks(|| {
+        for (q, v) in counts.iter().zip(&valid) {
+            let _ = core::hint::black_box(c2.process_counts(core::hint::black_box(q), v));
+        }
+    });
+    // The f32 general path alone (taken by the frames with a missing sensor).
+    let Ok(mut c3) = chain() else {
+        fail(o, "chain")
+    };
+    let mut gone = [[true; 3]; SENSORS];
+    gone[2] = [false; 3];
+    let (t_general, _) = ticks(|| {
+        for q in counts.iter() {
+            let _ = core::hint::black_box(c3.process_counts(core::hint::black_box(q), &gone));
+        }
+    });
+
+    // The price of one soft-float operation (the Cortex-M3 has no FPU), loop overhead included.
+    let mut x = core::hint::black_box(1.000_001f32);
+    let y = core::hint::black_box(0.999_999f32);
+    let (t_add, _) = ticks(|| {
+        for _ in 0..1000 {
+            x = core::hint::black_box(x + y);
+        }
+    });
+    let (t_mul, _) = ticks(|| {
+        for _ in 0..1000 {
+            x = core::hint::black_box(x * y);
+        }
+    });
+    let (t_div, _) = ticks(|| {
+        for _ in 0..1000 {
+            x = core::hint::black_box(x / y);
+        }
+    });
+
+    Parts {
+        t_parse,
+        t_chain,
+        t_general,
+        t_add,
+        t_mul,
+        t_div,
+    }
+}
+
+/// Step 2: 32 frames through the no_std log writer into RAM and decoded back; returns the
+/// number of records that did not come back as written.
+fn log_check() -> usize {
+    let mut log_buf = [0u8; 64 + 84 * 32];
+    let header = Header::new(SENSORS as u8, 200_000, 2000, 4, 1, b"qemu-selftest");
+    let mut log_errors = 0usize;
+    match LogWriter::new(SliceSink::new(&mut log_buf), &header, &[]) {
+        Ok(mut w) => {
+            for k in 0..32 {
+                let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 5_000 * k as u64);
+                if w.write_frame(&f).is_err() {
+                    log_errors += 1;
+                }
+            }
+            let bytes = w.sink().written();
+            for k in 0..32 {
+                let mut back = [SensorSample::default(); SENSORS];
+                let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 5_000 * k as u64);
+                match decode_record(&bytes[64 + 84 * k..], &mut back) {
+                    Ok((seq, t)) if seq == k as u32 && t == f.timestamp_us && back == f.sensors => {
+                    }
+                    _ => log_errors += 1,
+                }
+            }
+        }
+        Err(_) => log_errors += 1,
+    }
+    log_errors
 }
 
 /// Step 4, the fault-tolerant fuser (`mimu_selftest::fault`) on the fault scenario: every
