@@ -1,12 +1,16 @@
 //! QEMU self-test of the board's fusion path (lm3s6965evb, Cortex-M3, no FPU).
 //!
-//! 1. Runs the path the LPC1768 board runs per frame (14-byte bursts -> frame -> deg/s ->
-//!    `FusionChain`: bias removal, rotation, MMSE fuser, UFIR K = 1, N = 30, f32) on 200 frames
+//! 1. Runs the path the LPC1768 board runs per frame (14-byte bursts -> frame -> raw counts ->
+//!    `CountsChain`: bias removal, rotation, MMSE fuser, UFIR K = 1, N = 30, fixed point on
+//!    all-valid frames, f32 when a sensor is missing) on 200 frames
 //!    of 4 sensors embedded in flash, and compares every output bit for bit with the values the
 //!    host computed with the same code (`mimu-selftest`, run by `build.rs` at build time).
 //! 2. Writes every frame as a log record (mimu-log, no_std) into RAM, reads it back and compares.
 //! 3. Measures instructions per frame with SysTick, calibrated against a loop of known length;
 //!    exact when QEMU runs with `-icount shift=0` (one instruction per virtual nanosecond).
+//!
+//! 4. Runs the fault-tolerant fuser on frames with a stuck and a jumping sensor and compares
+//!    its outputs bit for bit with the host's.
 //!
 //! Exits through semihosting: 0 only if every check passed.
 #![no_std]
@@ -17,6 +21,11 @@ mod vectors {
     include!(concat!(env!("OUT_DIR"), "/vectors.rs"));
 }
 
+/// The fault scenario (a stuck and a jumping sensor) and the host's outputs, from `build.rs`.
+mod fault_vectors {
+    include!(concat!(env!("OUT_DIR"), "/fault_vectors.rs"));
+}
+
 use core::fmt::Write as _;
 use core::panic::PanicInfo;
 
@@ -25,7 +34,7 @@ use cortex_m::peripheral::syst::SystClkSource;
 use cortex_m_rt::entry;
 use cortex_m_semihosting::{debug, hio};
 use mimu_log::{Frame, Header, LogWriter, SensorSample, SliceSink, decode_record};
-use mimu_selftest::{SENSORS, chain, frame_from_bursts, process_burst, rates_dps};
+use mimu_selftest::{SENSORS, chain, frame_from_bursts, gyro_counts, process_burst};
 use vectors::{BURSTS, EXPECTED_FUSED, EXPECTED_RATE, FRAMES, MISSING};
 
 /// Semihosting console output.
@@ -70,7 +79,7 @@ fn spin(n: u32) {
     }
 }
 
-static mut RATES: [[[f32; 3]; SENSORS]; FRAMES] = [[[0.0; 3]; SENSORS]; FRAMES];
+static mut COUNTS: [[[i16; 3]; SENSORS]; FRAMES] = [[[0; 3]; SENSORS]; FRAMES];
 
 #[entry]
 fn main() -> ! {
@@ -134,54 +143,114 @@ fn main() -> ! {
         last[0], last[1], last[2]
     );
 
-    // The chain alone, on rates converted beforehand.
-    // SAFETY: the only reference to RATES, taken once in this single-threaded program.
-    let rates = unsafe { &mut *core::ptr::addr_of_mut!(RATES) };
-    let mut valid = [[[false; 3]; SENSORS]; 1];
+    let Parts {
+        t_parse,
+        t_chain,
+        t_general,
+        t_add,
+        t_mul,
+        t_div,
+    } = parts(&mut o);
+
+    // 2. Log records through the no_std writer and back.
+    let log_errors = log_check();
+    let _ = writeln!(
+        o,
+        "log records written and read back: {} errors",
+        log_errors
+    );
+
+    // 3. Instructions: calibrate ticks per instruction with a loop of known length.
+    let n_spin = 200_000u32;
+    let (t_spin, _) = ticks(|| spin(n_spin));
+    let insn_per_tick = 2.0 * n_spin as f32 / t_spin.max(1) as f32;
+    let per_frame = t_path as f32 * insn_per_tick / FRAMES as f32;
+    let chain_per_frame = t_chain as f32 * insn_per_tick / FRAMES as f32;
+    let per = |t: u32| libm_round(t as f32 * insn_per_tick / FRAMES as f32);
+    let _ = writeln!(
+        o,
+        "SysTick: {t_path} ticks for {FRAMES} frames, {t_spin} ticks for {} calibration instructions",
+        2 * n_spin
+    );
+    let _ = writeln!(
+        o,
+        "{} instructions per frame (bursts -> frame -> counts -> chain; the chain alone: {}); exact under qemu -icount",
+        libm_round(per_frame),
+        libm_round(chain_per_frame)
+    );
+    let _ = writeln!(
+        o,
+        "  of which: parsing 4 bursts into a frame {}; a frame with a missing sensor (f32 general path) {}",
+        per(t_parse),
+        per(t_general)
+    );
+    let op = |t: u32| libm_round(t as f32 * insn_per_tick / 1000.0);
+    let _ = writeln!(
+        o,
+        "  soft-float f32 (with loop overhead): add {}, mul {}, div {} instructions",
+        op(t_add),
+        op(t_mul),
+        op(t_div)
+    );
+
+    let fault_mismatches = fault_check(&mut o, insn_per_tick);
+
+    if mismatches == 0 && log_errors == 0 && fault_mismatches == 0 {
+        let _ = writeln!(o, "self-test passed");
+        debug::exit(debug::EXIT_SUCCESS);
+    } else {
+        let _ = writeln!(o, "self-test FAILED");
+        debug::exit(debug::EXIT_FAILURE);
+    }
+    loop {
+        cortex_m::asm::wfi();
+    }
+}
+
+/// SysTick ticks of the parts of step 1, and of one soft-float operation (x 1000).
+struct Parts {
+    t_parse: u32,
+    t_chain: u32,
+    t_general: u32,
+    t_add: u32,
+    t_mul: u32,
+    t_div: u32,
+}
+
+/// Times the parsing alone, the chain alone (on counts taken beforehand), the f32 general path
+/// alone, and the soft-float operations.
+fn parts(o: &mut Out) -> Parts {
+    // The parsing alone, and the chain alone on counts taken beforehand.
+    // SAFETY: the only reference to COUNTS, taken once in this single-threaded program.
+    let counts = unsafe { &mut *core::ptr::addr_of_mut!(COUNTS) };
+    let (t_parse, _) = ticks(|| {
+        for k in 0..FRAMES {
+            let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 0);
+            let _ = core::hint::black_box(f);
+        }
+    });
+    let mut valid = [[[false; 3]; SENSORS]; FRAMES];
     for k in 0..FRAMES {
         let f = frame_from_bursts(&BURSTS[k], MISSING[k], k as u32, 0);
-        let (r, v) = rates_dps(&f.sensors);
-        rates[k] = r;
-        valid[0] = v;
+        (counts[k], valid[k]) = gyro_counts(&f.sensors);
     }
     let Ok(mut c2) = chain() else {
-        fail(&mut o, "chain")
+        fail(o, "chain")
     };
-    let all_valid = [[true; 3]; SENSORS];
     let (t_chain, _) = ticks(|| {
-        for r in rates.iter() {
-            let _ = core::hint::black_box(c2.process_frame(core::hint::black_box(r), &all_valid));
+        for (q, v) in counts.iter().zip(&valid) {
+            let _ = core::hint::black_box(c2.process_counts(core::hint::black_box(q), v));
         }
     });
-
-    // Where the chain's instructions go: layer 1 alone and layer 2 alone on the same data.
-    let cal = mimu_selftest::calibration();
-    let var: [[f32; 3]; SENSORS] = core::array::from_fn(|i| cal[i].variance_dps2);
-    let Ok(fuser) = mimu_core::fuse::DiagonalFuser::<f32, SENSORS>::new(&var) else {
-        fail(&mut o, "fuser")
+    // The f32 general path alone (taken by the frames with a missing sensor).
+    let Ok(mut c3) = chain() else {
+        fail(o, "chain")
     };
-    let (t_fuse, _) = ticks(|| {
-        for r in rates.iter() {
-            let _ = core::hint::black_box(fuser.fuse(core::hint::black_box(r), &all_valid));
-        }
-    });
-    let Ok(mut ufir) = mimu_core::ufir::PolyUfir::<f32, { mimu_selftest::CAPACITY }>::new(
-        mimu_core::ufir::PolyConfig::default(),
-    ) else {
-        fail(&mut o, "ufir")
-    };
-    let (t_ufir, _) = ticks(|| {
-        for r in rates.iter() {
-            for &y in &r[0] {
-                let _ = core::hint::black_box(ufir.push(core::hint::black_box(y)));
-            }
-        }
-    });
-    let (t_rot, _) = ticks(|| {
-        for r in rates.iter() {
-            for (c, y) in cal.iter().zip(r) {
-                let _ = core::hint::black_box(c.correct(core::hint::black_box(*y)));
-            }
+    let mut gone = [[true; 3]; SENSORS];
+    gone[2] = [false; 3];
+    let (t_general, _) = ticks(|| {
+        for q in counts.iter() {
+            let _ = core::hint::black_box(c3.process_counts(core::hint::black_box(q), &gone));
         }
     });
 
@@ -204,7 +273,19 @@ fn main() -> ! {
         }
     });
 
-    // 2. Log records through the no_std writer and back.
+    Parts {
+        t_parse,
+        t_chain,
+        t_general,
+        t_add,
+        t_mul,
+        t_div,
+    }
+}
+
+/// Step 2: 32 frames through the no_std log writer into RAM and decoded back; returns the
+/// number of records that did not come back as written.
+fn log_check() -> usize {
     let mut log_buf = [0u8; 64 + 84 * 32];
     let header = Header::new(SENSORS as u8, 200_000, 2000, 4, 1, b"qemu-selftest");
     let mut log_errors = 0usize;
@@ -229,56 +310,52 @@ fn main() -> ! {
         }
         Err(_) => log_errors += 1,
     }
-    let _ = writeln!(
-        o,
-        "log records written and read back: {} errors",
-        log_errors
-    );
+    log_errors
+}
 
-    // 3. Instructions: calibrate ticks per instruction with a loop of known length.
-    let n_spin = 200_000u32;
-    let (t_spin, _) = ticks(|| spin(n_spin));
-    let insn_per_tick = 2.0 * n_spin as f32 / t_spin.max(1) as f32;
-    let per_frame = t_path as f32 * insn_per_tick / FRAMES as f32;
-    let chain_per_frame = t_chain as f32 * insn_per_tick / FRAMES as f32;
-    let per = |t: u32| libm_round(t as f32 * insn_per_tick / FRAMES as f32);
-    let _ = writeln!(
-        o,
-        "SysTick: {t_path} ticks for {FRAMES} frames, {t_spin} ticks for {} calibration instructions",
-        2 * n_spin
-    );
-    let _ = writeln!(
-        o,
-        "{} instructions per frame (bursts -> frame -> deg/s -> chain; the chain alone: {}); exact under qemu -icount",
-        libm_round(per_frame),
-        libm_round(chain_per_frame)
-    );
-    let _ = writeln!(
-        o,
-        "  of which: bias + rotation of 4 sensors {}, MMSE fuser {}, 3 UFIR filters {}",
-        per(t_rot),
-        per(t_fuse),
-        per(t_ufir)
-    );
-    let op = |t: u32| libm_round(t as f32 * insn_per_tick / 1000.0);
-    let _ = writeln!(
-        o,
-        "  soft-float f32 (with loop overhead): add {}, mul {}, div {} instructions",
-        op(t_add),
-        op(t_mul),
-        op(t_div)
-    );
-
-    if mismatches == 0 && log_errors == 0 {
-        let _ = writeln!(o, "self-test passed");
-        debug::exit(debug::EXIT_SUCCESS);
-    } else {
-        let _ = writeln!(o, "self-test FAILED");
-        debug::exit(debug::EXIT_FAILURE);
+/// Step 4, the fault-tolerant fuser (`mimu_selftest::fault`) on the fault scenario: every
+/// fused rate and exclusion mask against the host's, and its instructions per frame. Returns
+/// the number of frames that differ.
+fn fault_check(o: &mut Out, insn_per_tick: f32) -> usize {
+    use fault_vectors::{FAULT_BURSTS, FAULT_EXCLUDED, FAULT_FRAMES, FAULT_FUSED};
+    let Ok(mut fuser) = mimu_selftest::fault::fault_fuser() else {
+        fail(o, "fault fuser")
+    };
+    let cal = mimu_selftest::calibration();
+    let mut fused = [[0u32; 3]; FAULT_FRAMES];
+    let mut excluded = [0u16; FAULT_FRAMES];
+    let (t, ok) = ticks(|| {
+        for k in 0..FAULT_FRAMES {
+            let f = frame_from_bursts(&FAULT_BURSTS[k], 0, k as u32, 0);
+            match mimu_selftest::fault::fault_frame(&mut fuser, &cal, &f) {
+                Ok((z, x)) => {
+                    fused[k] = z.rate.map(f32::to_bits);
+                    excluded[k] = x;
+                }
+                Err(_) => return false,
+            }
+        }
+        true
+    });
+    if !ok {
+        fail(o, "the fault fuser refused a frame");
     }
-    loop {
-        cortex_m::asm::wfi();
-    }
+    let bad = (0..FAULT_FRAMES)
+        .filter(|&k| fused[k] != FAULT_FUSED[k] || excluded[k] != FAULT_EXCLUDED[k])
+        .count();
+    let last = excluded[FAULT_FRAMES - 1];
+    let _ = writeln!(
+        o,
+        "fault-tolerant fuser (sensor 1 stuck, sensor 3 jumps): bit-exact with the host {}/{FAULT_FRAMES} frames, excluded axes at the end {last:#05x}",
+        FAULT_FRAMES - bad
+    );
+    let _ = writeln!(
+        o,
+        "  {} instructions per frame (bursts -> frame -> deg/s -> bias, rotation -> fault-tolerant fuser, W = {})",
+        libm_round(t as f32 * insn_per_tick / FAULT_FRAMES as f32),
+        mimu_selftest::fault::FAULT_WINDOW
+    );
+    bad
 }
 
 fn libm_round(x: f32) -> u32 {

@@ -20,29 +20,36 @@ mod i2c_port;
 mod reg;
 mod sd_spi;
 mod ticker;
+mod uart;
 
 use core::sync::atomic::{AtomicU32, Ordering};
 
 use cortex_m_rt::entry;
 use embedded_sdmmc::{SdCard, TimeSource, Timestamp, VolumeManager};
 use mimu_core::calib::SensorCalib;
-use mimu_core::chain::FusionChain;
-use mimu_core::ufir::PolyConfig;
 use mimu_i2c_array::{Acquisition, LockStepI2c, Ticker, Timing};
 use mimu_log::sd::SdLogFile;
 use mimu_log::{EXTENSION_NOTE, Extension, Header, LogWriter};
-use mimu_selftest::{BoardChain, CAPACITY, HORIZON, SENSORS, rates_dps};
+use mimu_selftest::SENSORS;
+use mimu_selftest::board::{BoardFusion, BootBias};
+use mimu_selftest::stream::{FRAME_BYTES, HEADER_EVERY, frame_records};
 use mpu9150::{Address, Config};
 
 /// Frames averaged at power-on for the gyro biases (the board must be still): 2 s.
 const BIAS_FRAMES: u32 = 400;
 /// The log's directory entry is updated every second.
 const FLUSH_EVERY: u32 = 200;
+/// Stream the raw frame records on UART0 too (they are in the SD log already; with them the
+/// UART is busy 1.8 ms per 5 ms frame instead of 0.9 ms).
+const STREAM_RAW: bool = false;
 
 /// The latest fused and filtered body rate, deg/s as f32 bits (x, y, z), for a debugger or a
 /// later output task.
 pub static RATE_DPS_BITS: [AtomicU32; 3] =
     [AtomicU32::new(0), AtomicU32::new(0), AtomicU32::new(0)];
+/// Bit i: sensor i gave no valid sample during the bias window and is left out of the fusion
+/// (set once, at the end of the window).
+pub static LEFT_OUT: AtomicU32 = AtomicU32::new(0);
 /// Frames logged; frames that could not be written.
 pub static LOGGED: AtomicU32 = AtomicU32::new(0);
 /// Frames the SD card refused.
@@ -67,12 +74,12 @@ impl TimeSource for FixedTime {
 /// The sensors' mounting and noise: all four mounted alike (identity rotations) with
 /// per-sample variances from an ARW of 0.005 deg/sqrt(s) at 200 Hz. Replace with the values
 /// `mimu calibrate` finds for the board.
-fn board_calibration(bias_dps: &[[f32; 3]; SENSORS]) -> [SensorCalib<f32>; SENSORS] {
-    core::array::from_fn(|i| SensorCalib {
-        bias_dps: bias_dps[i],
+fn board_calibration(_sensor: usize, bias_dps: [f32; 3]) -> SensorCalib<f32> {
+    SensorCalib {
+        bias_dps,
         variance_dps2: [0.005 * 0.005 * 200.0; 3],
         rotation: mimu_core::frame::Rotation::identity(),
-    })
+    }
 }
 
 #[entry]
@@ -122,9 +129,11 @@ fn main() -> ! {
         Err(_) => None,
     };
 
+    let mut uart = uart::Uart0::new();
+    let mut stream = Stream::new();
     let mut timer = ticker::FrameTimer::start(clock::CPU_HZ, 200);
-    let mut bias_sum = [[0.0f32; 3]; SENSORS];
-    let mut chain: Option<BoardChain> = None;
+    let mut bias = BootBias::new();
+    let mut fusion: Option<BoardFusion> = None;
     let mut frames = 0u32;
     loop {
         let (seq, t_us) = timer.wait_tick();
@@ -142,35 +151,81 @@ fn main() -> ! {
             }
         }
         frames = frames.wrapping_add(1);
-        let (rates, valid) = rates_dps(&frame.sensors);
-        match chain.as_mut() {
+        match fusion.as_mut() {
             None => {
-                for (s, r) in bias_sum.iter_mut().zip(&rates) {
-                    for a in 0..3 {
-                        s[a] += r[a];
-                    }
-                }
-                if frames == BIAS_FRAMES {
-                    let bias = bias_sum.map(|s| s.map(|x| x / BIAS_FRAMES as f32));
-                    let filter = PolyConfig {
-                        order: 1,
-                        horizon: HORIZON,
-                        shift: 0,
-                    };
-                    chain = FusionChain::<f32, SENSORS, CAPACITY>::new(
-                        &board_calibration(&bias),
-                        filter,
-                    )
-                    .ok();
+                // Only each sensor's valid samples enter its bias (mimu_selftest::board).
+                bias.push(&frame);
+                if bias.frames() == BIAS_FRAMES {
+                    let b = bias.bias_dps();
+                    let gone = (0..SENSORS)
+                        .filter(|&i| b[i].is_none())
+                        .fold(0, |m, i| m | 1 << i);
+                    LEFT_OUT.store(gone, Ordering::Relaxed);
+                    // No sensor at all: the board keeps logging and never fuses.
+                    fusion = BoardFusion::new(&b, board_calibration).ok();
+                    stream.left_out(gone as u8);
                 }
             }
-            Some(c) => {
-                if let Ok(out) = c.process_frame(&rates, &valid) {
+            Some(f) => {
+                if let Ok(out) = f.process(&frame) {
                     for (slot, r) in RATE_DPS_BITS.iter().zip(out.rate_dps) {
                         slot.store(r.to_bits(), Ordering::Relaxed);
                     }
+                    stream.send(&mut uart, &frame, &out, f.used_mask());
                 }
             }
+        }
+    }
+}
+
+/// The live output on UART0 (`mimu_selftest::stream`): the header every second, with a note
+/// once the bias window has left sensors out, and every fused frame's records.
+struct Stream {
+    header: [u8; 128],
+    header_len: usize,
+    frames: u32,
+    buf: [u8; FRAME_BYTES],
+}
+
+impl Stream {
+    fn new() -> Self {
+        let mut s = Stream {
+            header: [0; 128],
+            header_len: 0,
+            frames: 0,
+            buf: [0; FRAME_BYTES],
+        };
+        s.left_out(0);
+        s
+    }
+
+    /// Sets the header's note: which sensors the bias window left out of the fusion.
+    fn left_out(&mut self, mask: u8) {
+        let mut note = *b"left out of the fusion (no valid sample in the bias window): - - - -";
+        let n = note.len();
+        for i in 0..SENSORS {
+            if mask >> i & 1 != 0 {
+                note[n - 7 + 2 * i] = b'0' + i as u8;
+            }
+        }
+        let note = if mask == 0 { None } else { Some(&note[..]) };
+        self.header_len =
+            mimu_selftest::stream::header(&mut self.header, b"lpc1768-mimu", note).unwrap_or(0);
+    }
+
+    fn send(
+        &mut self,
+        uart: &mut uart::Uart0,
+        frame: &mimu_log::Frame<SENSORS>,
+        out: &mimu_core::chain::ChainOutput<f32>,
+        in_fusion: u8,
+    ) {
+        if self.frames.is_multiple_of(HEADER_EVERY) {
+            uart.send(&self.header[..self.header_len]);
+        }
+        self.frames = self.frames.wrapping_add(1);
+        if let Ok(n) = frame_records(&mut self.buf, frame, out, in_fusion, STREAM_RAW) {
+            uart.send(&self.buf[..n]);
         }
     }
 }
