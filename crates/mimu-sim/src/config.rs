@@ -10,6 +10,11 @@
 //! lsb_per_dps = 16.4     # 0 = no quantization
 //! adc_bits = 16
 //!
+//! [filter]               # optional; the sensor's low-pass filter before decimation (lowpass.rs)
+//! internal_rate_hz = 1000.0                      # a whole multiple of rate_hz
+//! low_pass = { kind = "mpu9150_dlpf", dlpf_cfg = 3 }   # or { kind = "butterworth", order = 2,
+//!                                                # cutoff_hz = 42.0 }, { kind = "moving_average", length = 5 }
+//!
 //! [flicker]              # optional; how bias instability is generated (see noise::FlickerModel)
 //! low_corner_hz = 1e-6
 //! high_corner_hz = 10.0
@@ -44,6 +49,7 @@ use serde::{Deserialize, Serialize};
 use crate::digitize::Digitizer;
 use crate::error::SimError;
 use crate::geometry::{IDENTITY, Mat3, rotation_from_rpy_deg, validate_rotation};
+use crate::lowpass::FilterStage;
 use crate::noise::{AxisNoiseParams, FlickerModel};
 
 /// The most sensors an array may have (the OpenShoe boards carry up to 32).
@@ -115,6 +121,11 @@ pub struct ArrayConfig {
     /// How bias instability is generated.
     #[serde(default)]
     pub flicker: FlickerModel,
+    /// The sensors' low-pass filter at a higher internal rate before decimation to `rate_hz`
+    /// ([`crate::lowpass`]); `None` samples at `rate_hz` directly. The noise terms stay those of
+    /// the output (the internal white noise is scaled by the filter's aliasing gain).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub filter: Option<FilterStage>,
     /// Correlation matrix of the white (ARW) noise between sensors (n x n, symmetric positive
     /// definite, unit diagonal), applied on every axis; `None` means independent sensors.
     #[serde(default)]
@@ -139,12 +150,17 @@ pub const PAPER_TABLE1_RRW_DEG_PER_S_PER_SQRT_S: [[f64; 3]; 4] = [
     [4.9936e-5, 7.1984e-5, 1.7139e-5],
 ];
 
+/// The `DLPF_CFG` of [`ArrayConfig::paper_board`] (42 Hz; the paper does not state its own).
+pub const PAPER_DLPF_CFG: u8 = 3;
+
 impl ArrayConfig {
     /// The paper's array: four MPU9150s at 200 Hz and +-2000 deg/s (16.4 LSB per deg/s), with the
     /// per-sensor ARW and RRW of Table 1. The paper gives no biases, bias instability or mounting;
     /// the preset uses identity mountings, no bias instability, illustrative constant biases of a
     /// few tenths of a deg/s (well inside the MPU9150's +-20 deg/s zero-rate tolerance), and
     /// sampling skews of 0, 0.04, 0.08 and 0.12 ms (the paper's "< 0.12 ms" between sensors).
+    /// The sensors sample at 200 Hz directly (no filter stage): the `paper` preset
+    /// ([`ArrayConfig::paper_board`]) adds the board's DLPF.
     pub fn paper() -> Self {
         const BIAS_DPS: [[f64; 3]; 4] = [
             [0.42, -0.81, 0.27],
@@ -165,15 +181,27 @@ impl ArrayConfig {
             rate_hz: 200.0,
             digitizer: Digitizer::mpu9150_2000dps(),
             flicker: FlickerModel::default(),
+            filter: None,
             correlation: None,
             imu,
         }
     }
 
-    /// A named preset (`paper`).
+    /// The paper's board: [`ArrayConfig::paper`] with the MPU9150's digital low-pass filter. The
+    /// paper does not state its DLPF setting; this uses `DLPF_CFG = 3` (42 Hz at the 1 kHz
+    /// internal rate, [`crate::lowpass`]), the widest setting whose band stays below the 100 Hz
+    /// Nyquist frequency of the 200 Hz output (188 and 98 Hz alias into it).
+    pub fn paper_board() -> Self {
+        ArrayConfig {
+            filter: Some(FilterStage::mpu9150(PAPER_DLPF_CFG)),
+            ..Self::paper()
+        }
+    }
+
+    /// A named preset (`paper`: [`ArrayConfig::paper_board`]).
     pub fn preset(name: &str) -> Result<Self, SimError> {
         match name {
-            "paper" => Ok(Self::paper()),
+            "paper" => Ok(Self::paper_board()),
             _ => Err(SimError::param(
                 "preset",
                 format!("unknown preset `{name}` (known: paper)"),
@@ -223,6 +251,17 @@ impl ArrayConfig {
             ));
         }
         self.digitizer.validate()?;
+        if let Some(f) = &self.filter {
+            f.decimation(self.rate_hz)?;
+            f.filter()?;
+            if self
+                .imu
+                .iter()
+                .any(|i| i.bias_instability_dps.iter().any(|b| *b > 0.0))
+            {
+                self.flicker.corners_hz(f.internal_rate_hz)?;
+            }
+        }
         for (i, imu) in self.imu.iter().enumerate() {
             for a in 0..3 {
                 imu.axis_noise(a).validate(&format!("imu[{i}].axis[{a}]"))?;

@@ -3,6 +3,8 @@
 //! - [`noise`]: the stochastic errors of one channel (constant bias, ARW, bias instability, RRW)
 //!   in the paper's units; usable alone, e.g. for known-truth tests of an Allan analysis.
 //! - [`geometry`]: scale factor, misalignment and the mounting rotation into the body frame.
+//! - [`lowpass`]: a sensor's internal low-pass filter (Butterworth, moving average, the MPU9150's
+//!   DLPF) at a high internal rate before decimation.
 //! - [`digitize`]: saturation at the range and quantization at the LSB (MPU9150: 1/16.4 deg/s).
 //! - [`profile`]: motion profiles (static, turntable, sine, segments, truth file).
 //! - [`config`]: the TOML array configuration and the paper's array as a preset.
@@ -32,6 +34,7 @@ pub mod digitize;
 pub mod error;
 pub mod fault;
 pub mod geometry;
+pub mod lowpass;
 pub mod noise;
 pub mod output;
 pub mod profile;

@@ -9,6 +9,13 @@
 //!    `z_j` the unit white stream of sensor `j` (so `Cov(v_i, v_j) = rho_ij sigma_i sigma_j`),
 //! 4. saturates and quantizes ([`crate::digitize::Digitizer`]).
 //!
+//! With a filter stage ([`crate::lowpass`]) steps 1-3 run at the internal rate `f_int = D fs`:
+//! frame `k` is the filtered value of internal sample `k D` (time `t_k`), after the internal
+//! samples at `t_k - (D - 1 - j) / f_int`, `j = 0 .. D - 1` (frame 0: only `t_0`; the filter
+//! starts in the steady state of its first input). The internal white noise is divided by the
+//! filter's aliasing gain `g` so that the output's ARW is the configured one; the truth is the
+//! body rate at `t_k`, so the filter's delay shows as an error, as on a real sensor.
+//!
 //! Every random number is a pure function of (seed, channel, sample index) ([`crate::rng`]), and
 //! each sensor's state is advanced only by its own samples, so [`ArraySimulator::fill_block`] gives
 //! the same values on any number of threads, and the same as [`ArraySimulator::next_frame`].
@@ -29,6 +36,7 @@ use crate::config::ArrayConfig;
 use crate::digitize::Digitizer;
 use crate::error::SimError;
 use crate::geometry::{Mat3, cholesky, mat_vec, sensor_matrix};
+use crate::lowpass::Filter;
 use crate::noise::{ChannelNoise, white_stream};
 use crate::profile::{Motion, ProfileSpec};
 use crate::rng::NormalStream;
@@ -92,26 +100,47 @@ struct SensorSim {
     channels: [ChannelNoise; 3],
     /// Per axis: (L_ij, unit white stream of sensor j).
     white: [Vec<(f64, NormalStream)>; 3],
+    /// Per axis: the low-pass filter, and whether it has seen its first sample.
+    filter: Option<([Filter; 3], bool)>,
     saturated_samples: u64,
 }
 
 impl SensorSim {
+    /// The analog rate of every axis at one (internal) sample: signal plus noise.
     #[inline]
-    fn step(&mut self, body_rate_dps: [f64; 3]) -> [f64; 3] {
+    fn sense(&mut self, body_rate_dps: [f64; 3]) -> [f64; 3] {
         let w = mat_vec(&self.matrix, body_rate_dps);
-        let mut y = [0.0; 3];
-        let mut sat = false;
-        for a in 0..3 {
+        std::array::from_fn(|a| {
             let z: f64 = self.white[a]
                 .iter_mut()
                 .map(|(c, s)| *c * s.next_normal())
                 .sum();
-            let (v, s) = self
-                .digitizer
-                .apply(w[a] + self.channels[a].next_with_white(z));
-            y[a] = v;
-            sat |= s;
+            w[a] + self.channels[a].next_with_white(z)
+        })
+    }
+
+    /// One output frame from the body rates at its internal samples (one without a filter).
+    #[inline]
+    fn step(&mut self, body_rates_dps: &[[f64; 3]]) -> [f64; 3] {
+        let mut r = [0.0; 3];
+        for &w in body_rates_dps {
+            r = self.sense(w);
+            if let Some((filters, started)) = &mut self.filter {
+                for a in 0..3 {
+                    if !*started {
+                        filters[a].reset_to(r[a]);
+                    }
+                    r[a] = filters[a].step(r[a]);
+                }
+                *started = true;
+            }
         }
+        let mut sat = false;
+        let y = r.map(|v| {
+            let (v, s) = self.digitizer.apply(v);
+            sat |= s;
+            v
+        });
         self.saturated_samples += u64::from(sat);
         y
     }
@@ -128,6 +157,9 @@ pub struct ArraySimulator {
     by_skew: Vec<usize>,
     next_index: u64,
     frame_count: u64,
+    /// Internal samples per frame (1 without a filter stage).
+    decimation: usize,
+    internal_rate_hz: f64,
 }
 
 impl ArraySimulator {
@@ -160,18 +192,30 @@ impl ArraySimulator {
                 .map(|i| (0..n).map(|j| f64::from(u8::from(i == j))).collect())
                 .collect(),
         };
+        let (decimation, white_gain) = match &config.filter {
+            Some(f) => (f.decimation(config.rate_hz)?, f.white_gain(config.rate_hz)?),
+            None => (1, 1.0),
+        };
+        let internal_rate_hz = config.rate_hz * decimation as f64;
         let mut sensors = Vec::with_capacity(n);
         for (i, imu) in config.imu.iter().enumerate() {
             let mut channels = Vec::with_capacity(3);
             for a in 0..3 {
+                let mut p = imu.axis_noise(a);
+                // the output's white level is the internal one times the filter's gain g
+                p.arw_deg_per_sqrt_s /= white_gain;
                 channels.push(ChannelNoise::new(
-                    &imu.axis_noise(a),
+                    &p,
                     &config.flicker,
-                    config.rate_hz,
+                    internal_rate_hz,
                     seed,
                     channel_id(i, a),
                 )?);
             }
+            let filter = match &config.filter {
+                Some(f) => Some(([f.filter()?, f.filter()?, f.filter()?], false)),
+                None => None,
+            };
             let white = [0, 1, 2].map(|a| {
                 (0..=i)
                     .filter(|&j| l[i][j] != 0.0)
@@ -193,6 +237,7 @@ impl ArraySimulator {
                 digitizer: config.digitizer,
                 channels: channels.try_into().expect("three axes"),
                 white,
+                filter,
                 saturated_samples: 0,
             });
         }
@@ -206,6 +251,8 @@ impl ArraySimulator {
             by_skew,
             next_index: 0,
             frame_count,
+            decimation,
+            internal_rate_hz,
         })
     }
 
@@ -248,13 +295,33 @@ impl ArraySimulator {
         index as f64 / self.rate_hz
     }
 
-    /// The true body rates of one frame: at the nominal time, and at each sensor's sampling time.
+    /// The first internal sample of frame `index` that is simulated (frame 0 has only its last).
+    fn first_sub(&self, index: u64) -> usize {
+        if index == 0 { self.decimation - 1 } else { 0 }
+    }
+
+    /// The true body rates of frame `index`: at the nominal time (returned), and at each sensor's
+    /// sampling time of each internal sample `j` into `per_sensor[i * D + j]`.
     fn frame_truth(
         &mut self,
         index: u64,
         per_sensor: &mut [[f64; 3]],
     ) -> Result<[f64; 3], SimError> {
-        let t = self.time_s(index);
+        let d = self.decimation;
+        let mut at = vec![[0.0; 3]; self.sensors.len()];
+        let mut nominal = [0.0; 3];
+        for j in self.first_sub(index)..d {
+            let t = self.time_s(index) - (d - 1 - j) as f64 / self.internal_rate_hz;
+            nominal = self.truth_at(t, &mut at)?;
+            for (i, w) in at.iter().enumerate() {
+                per_sensor[i * d + j] = *w;
+            }
+        }
+        Ok(nominal)
+    }
+
+    /// The true body rates at time `t`: nominal (returned), and at each sensor's sampling time.
+    fn truth_at(&mut self, t: f64, per_sensor: &mut [[f64; 3]]) -> Result<[f64; 3], SimError> {
         let mut nominal = None;
         for &i in &self.by_skew {
             let skew = self.sensors[i].skew_s;
@@ -280,17 +347,19 @@ impl ArraySimulator {
             return None;
         }
         let index = self.next_index;
-        let mut rates = vec![[0.0; 3]; self.sensors.len()];
+        let d = self.decimation;
+        let mut rates = vec![[0.0; 3]; self.sensors.len() * d];
         let truth = match self.frame_truth(index, &mut rates) {
             Ok(t) => t,
             Err(e) => return Some(Err(e)),
         };
         self.next_index += 1;
+        let first = self.first_sub(index);
         let gyro_dps = self
             .sensors
             .iter_mut()
-            .zip(&rates)
-            .map(|(s, &w)| s.step(w))
+            .zip(rates.chunks(d))
+            .map(|(s, w)| s.step(&w[first..]))
             .collect();
         Some(Ok(Frame {
             index,
@@ -319,19 +388,25 @@ impl ArraySimulator {
         if frames == 0 {
             return Ok(0);
         }
-        // Truth first, sequentially (a truth file is read forward), sensor-major.
-        let mut rates = vec![[0.0; 3]; n * frames];
-        let mut per = vec![[0.0; 3]; n];
+        // Truth first, sequentially (a truth file is read forward), sensor-major, D internal
+        // samples per frame: sensor i, frame f, internal sample j at (i * frames + f) * D + j.
+        let d = self.decimation;
+        let mut rates = vec![[0.0; 3]; n * frames * d];
+        let mut per = vec![[0.0; 3]; n * d];
         for f in 0..frames {
             let index = self.next_index + f as u64;
             let w = self.frame_truth(index, &mut per)?;
             block.t_s.push(self.time_s(index));
             block.truth_dps.push(w);
             for i in 0..n {
-                rates[i * frames + f] = per[i];
+                let at = (i * frames + f) * d;
+                rates[at..at + d].copy_from_slice(&per[i * d..(i + 1) * d]);
             }
         }
+        // frame 0 simulates only its last internal sample
+        let first_frame0 = if self.next_index == 0 { d - 1 } else { 0 };
         self.next_index += frames as u64;
+        let sub = |f: usize| if f == 0 { first_frame0 } else { 0 };
         // Sensors in parallel, each into its own column.
         let mut out = vec![[0.0; 3]; n * frames];
         let threads = threads.clamp(1, n);
@@ -339,7 +414,8 @@ impl ArraySimulator {
         if threads == 1 {
             for (i, s) in self.sensors.iter_mut().enumerate() {
                 for f in 0..frames {
-                    out[i * frames + f] = s.step(rates[i * frames + f]);
+                    let at = (i * frames + f) * d;
+                    out[i * frames + f] = s.step(&rates[at + sub(f)..at + d]);
                 }
             }
         } else {
@@ -347,13 +423,14 @@ impl ArraySimulator {
                 for ((sensors, rates), out) in self
                     .sensors
                     .chunks_mut(per_thread)
-                    .zip(rates.chunks(per_thread * frames))
+                    .zip(rates.chunks(per_thread * frames * d))
                     .zip(out.chunks_mut(per_thread * frames))
                 {
                     scope.spawn(move || {
                         for (k, s) in sensors.iter_mut().enumerate() {
                             for f in 0..frames {
-                                out[k * frames + f] = s.step(rates[k * frames + f]);
+                                let at = (k * frames + f) * d;
+                                out[k * frames + f] = s.step(&rates[at + sub(f)..at + d]);
                             }
                         }
                     });

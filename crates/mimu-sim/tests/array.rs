@@ -13,6 +13,7 @@ fn quiet_array(n: usize) -> ArrayConfig {
         rate_hz: 200.0,
         digitizer: Digitizer::ideal(),
         flicker: Default::default(),
+        filter: None,
         correlation: None,
         imu: vec![ImuConfig::default(); n],
     }
