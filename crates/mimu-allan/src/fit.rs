@@ -23,7 +23,31 @@
 //!   intervals of the terms read from it; and never narrower than [`MODEL_FLOOR`] (0.1 %, 1 sigma)
 //!   allows for the idealisation of the model.
 //!   Neighbouring taus are strongly correlated, so this single-point interval is an honest width
-//!   where a naive fit covariance would be far too narrow.
+//!   where a naive fit covariance would be far too narrow; where the terms share the taus, the
+//!   interval is never narrower than the fit's own coefficient variance with the points of
+//!   [`CORRELATION_SPAN_OCTAVES`] counted as one.
+//!
+//! Sensors behind a low-pass filter ([`weighted_fit`]). Nearly every MEMS gyro filters before it
+//! reports (the MPU9150's DLPF, the ADIS16405's Bartlett window). For white rate noise of PSD
+//! `N^2` through a filter `H` of unit DC gain, `sigma^2(tau) = 4 int S(f) sin^4(pi f tau) /
+//! (pi f tau)^2 df` loses, for `tau` well above the filter's time constant, about
+//! `(3 N^2 / (4 pi^2 tau^2)) int (1 - |H(f)|^2) / f^2 df`: a *negative* `tau^-2` term
+//! `-A / tau^2`. The curve bends below the white-noise line toward short taus (its local slope
+//! is flatter than -1/2 there, and rises below the filter's time constant), while the level at
+//! `tau` of 0.5 .. 3 s is unchanged. With quantization's `+3 Q^2 / tau^2` allowed only
+//! non-negative, a fit over every tau lowers N to follow that bend (-17 % for a 42 Hz
+//! Butterworth at 200 Hz). So the weighted fit
+//! 1. fits the extended model `sigma^2 = (3 Q^2 - A) / tau^2 + N^2 / tau + (2 ln 2 / pi) B^2 +
+//!    K^2 tau / 3 + R^2 tau^2 / 2` (A and Q both >= 0, at most one of them non-zero);
+//! 2. fits only where the model holds, from the data: it scans the start `tau_j` from the
+//!    shortest tau and takes the first where the first octave of the curve, `[tau_j, 2 tau_j]`,
+//!    is within [`SHORT_END_CHI2`] (mean squared residual in units of each point's chi-squared
+//!    standard deviation) of the model fitted from `tau_j` on, and where `A / tau_j^2` is at most
+//!    [`MAX_ATTENUATION_SHARE`] of the model (the first term of an expansion in `1 / (tau f_c)`
+//!    holds only as a small correction); at most half the points are left out;
+//! 3. reports ([`FitRange`]) the taus used, the taus left out with the reason (how far the
+//!    curve is from the model there), A, the reduced chi-squared, and whether the model
+//!    describes the curve; a misfit widens every interval by the Birge ratio as above.
 use serde::Serialize;
 
 use crate::analysis::Point;
@@ -83,6 +107,113 @@ pub struct NoiseTerms {
     pub quantization: Term,
     /// Rate ramp R, U/s^2.
     pub rate_ramp: Term,
+    /// The taus the fit used and left out, and how well the model describes them
+    /// ([`weighted_fit`]; `None` for the slope lines).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub fit_range: Option<FitRange>,
+}
+
+/// A tau the fit left out, and why.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct LeftOut {
+    /// The tau \[s\].
+    pub tau_s: f64,
+    /// Why.
+    pub reason: String,
+}
+
+/// Reduced chi-squared above which [`FitRange::model_holds`] is false: the curve departs from
+/// the model by more than twice its own scatter (rms).
+pub const MISFIT_CHI2: f64 = 4.0;
+
+/// Where the weighted fit holds: the taus it used, the ones it left out and why, and the misfit.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct FitRange {
+    /// Shortest tau used \[s\].
+    pub tau_min_s: f64,
+    /// Longest tau used \[s\].
+    pub tau_max_s: f64,
+    /// Number of taus used.
+    pub points_used: usize,
+    /// The taus left out, shortest first.
+    pub left_out: Vec<LeftOut>,
+    /// chi^2 / dof of the fit over the taus used (normalised by each point's chi-squared
+    /// standard deviation); the intervals are widened by its square root when it exceeds 1.
+    pub reduced_chi2: f64,
+    /// Mean squared normalised residual of the first octave of taus used ([`SHORT_END_CHI2`]).
+    pub short_end_chi2: f64,
+    /// The filter's attenuation `A` of the fit, `sigma^2 = ... - A / tau^2` \[U^2 s^2\]
+    /// (`None` when the tau^-2 coefficient is not negative).
+    pub filter_attenuation: Option<f64>,
+    /// Whether the model describes the taus used within their scatter (reduced chi^2 at most
+    /// [`MISFIT_CHI2`] and the short end within [`SHORT_END_CHI2`]).
+    pub model_holds: bool,
+    /// What the reader should know (widened intervals, a short end never described).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub notes: Vec<String>,
+}
+
+impl FitRange {
+    fn new(
+        all: &[Point],
+        p: &[Point],
+        start: usize,
+        head_chi2: f64,
+        sol: &Solution,
+        reduced: f64,
+    ) -> FitRange {
+        let mut left_out: Vec<LeftOut> = all
+            .iter()
+            .filter(|q| !p.iter().any(|u| u.m == q.m))
+            .map(|q| LeftOut {
+                tau_s: q.tau_s,
+                reason: if q.dev > 0.0 && q.dev.is_finite() && q.n >= 2 {
+                    "no finite degrees of freedom".into()
+                } else {
+                    format!("deviation {} from {} terms: not usable", q.dev, q.n)
+                },
+            })
+            .collect();
+        for q in &p[..start] {
+            let r = q.dev * q.dev / sol.at(q.tau_s) - 1.0;
+            left_out.push(LeftOut {
+                tau_s: q.tau_s,
+                reason: format!(
+                    "short end: the Allan variance is {:+.1} % off the model of the longer taus \
+                     (below: a low-pass filter's band edge; above: noise faster than the model)",
+                    r * 100.0
+                ),
+            });
+        }
+        left_out.sort_by(|a, b| a.tau_s.total_cmp(&b.tau_s));
+        let used = &p[start..];
+        let model_holds = reduced <= MISFIT_CHI2 && head_chi2 <= SHORT_END_CHI2;
+        let mut notes = Vec::new();
+        if reduced > 1.0 {
+            notes.push(format!(
+                "the curve departs from the model by more than its scatter (chi2/dof = {reduced:.2}): \
+                 every interval is widened by sqrt(chi2/dof) = {:.2}",
+                reduced.sqrt()
+            ));
+        }
+        if head_chi2 > SHORT_END_CHI2 {
+            notes.push(format!(
+                "the model does not describe the short end at any start within the first half \
+                 of the taus (first octave chi2 = {head_chi2:.1}); fitted from the best start"
+            ));
+        }
+        FitRange {
+            tau_min_s: used[0].tau_s,
+            tau_max_s: used[used.len() - 1].tau_s,
+            points_used: used.len(),
+            left_out,
+            reduced_chi2: reduced,
+            short_end_chi2: head_chi2,
+            filter_attenuation: (sol.c[5] > 0.0).then_some(sol.c[5]),
+            model_holds,
+            notes,
+        }
+    }
 }
 
 /// Unit names of the terms for rate data in `rate_unit` (`"deg/s"` -> `deg/sqrt(s)` ...).
@@ -200,6 +331,7 @@ fn assemble(method: &'static str, units: &TermUnits, t: [Term; 5]) -> NoiseTerms
         bias_instability: b,
         rrw: k,
         rate_ramp: r,
+        fit_range: None,
     }
 }
 
@@ -343,134 +475,304 @@ pub fn weighted_fit(points: &[Point], confidence: f64, units: &TermUnits) -> Noi
         });
         return assemble("weighted_fit", units, t);
     }
-    let powers = [-2.0, -1.0, 0.0, 1.0, 2.0];
+    let (start, head_chi2) = short_end(&p);
+    let used = &p[start..];
+    let sol = solve(used);
+    let (chi2, active) = (sol.chi2(), sol.c.iter().filter(|v| **v > 0.0).count());
+    let dof = used.len().saturating_sub(active).max(1) as f64;
+    // lack of fit (Birge ratio): when the curve departs from the model by more than its own
+    // confidence intervals, every term's interval is widened by sqrt(chi2 / dof)
+    let birge = (chi2 / dof).max(1.0);
+    let terms: [Term; 5] = std::array::from_fn(|k| term(used, &sol, k, birge, confidence, ul[k]));
+    let mut out = assemble("weighted_fit", units, terms);
+    out.fit_range = Some(FitRange::new(
+        points,
+        &p,
+        start,
+        head_chi2,
+        &sol,
+        chi2 / dof,
+    ));
+    out
+}
+
+/// Columns of the extended model: tau^-2 .. tau^2, then the filter's attenuation `-tau^-2`.
+const POWERS: [f64; 6] = [-2.0, -1.0, 0.0, 1.0, 2.0, -2.0];
+const SIGNS: [f64; 6] = [1.0, 1.0, 1.0, 1.0, 1.0, -1.0];
+
+/// The fit of the extended model to some points.
+struct Solution {
+    /// Coefficients of [`POWERS`] (all >= 0; the net tau^-2 coefficient is `c[0] - c[5]`).
+    c: [f64; 6],
+    avar: Vec<f64>,
+    model: Vec<f64>,
+    sd: Vec<f64>,
+}
+
+impl Solution {
+    /// The model's Allan variance at `tau_s`.
+    fn at(&self, tau_s: f64) -> f64 {
+        (0..6).map(|k| self.part(k, tau_s)).sum()
+    }
+
+    fn part(&self, k: usize, tau_s: f64) -> f64 {
+        SIGNS[k] * self.c[k] * tau_s.powf(POWERS[k])
+    }
+
+    /// The relative variance `var(c_k) / c_k^2` of an active coefficient from the weighted
+    /// least-squares normal matrix of the active columns (`None` if it is singular).
+    fn relative_variance(&self, p: &[Point], k: usize) -> Option<f64> {
+        let cols: Vec<usize> = (0..6).filter(|&j| self.c[j] > 0.0).collect();
+        let at = cols.iter().position(|&j| j == k)?;
+        let n = cols.len();
+        let mut a = vec![vec![0.0; 2 * n]; n];
+        for (i, q) in p.iter().enumerate() {
+            let row: Vec<f64> = cols
+                .iter()
+                .map(|&j| SIGNS[j] * q.tau_s.powf(POWERS[j]) / self.sd[i])
+                .collect();
+            for r in 0..n {
+                for c in 0..n {
+                    a[r][c] += row[r] * row[c];
+                }
+            }
+        }
+        // scale rows and columns to a unit diagonal, then Gauss-Jordan with partial pivoting
+        let d: Vec<f64> = (0..n).map(|r| a[r][r].sqrt()).collect();
+        if d.iter().any(|v| v.is_nan() || *v <= 0.0) {
+            return None;
+        }
+        for r in 0..n {
+            for c in 0..n {
+                a[r][c] /= d[r] * d[c];
+            }
+            a[r][n + r] = 1.0;
+        }
+        for col in 0..n {
+            let piv = (col..n).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
+            if a[piv][col].abs() < 1e-12 {
+                return None;
+            }
+            a.swap(col, piv);
+            let v = a[col][col];
+            a[col].iter_mut().for_each(|x| *x /= v);
+            for r in (0..n).filter(|&r| r != col) {
+                let f = a[r][col];
+                if f != 0.0 {
+                    for c in 0..2 * n {
+                        a[r][c] -= f * a[col][c];
+                    }
+                }
+            }
+        }
+        let var = a[at][n + at] / (d[at] * d[at]);
+        Some(var / (self.c[k] * self.c[k]))
+    }
+
+    /// Normalised residual of point `i`.
+    fn residual(&self, i: usize) -> f64 {
+        (self.avar[i] - self.model[i]) / self.sd[i]
+    }
+
+    fn chi2(&self) -> f64 {
+        (0..self.avar.len()).map(|i| self.residual(i).powi(2)).sum()
+    }
+}
+
+/// Non-negative weighted least squares of the extended model on `p`, weights iterated with the
+/// model (the chi-squared variance `2 model^2 / edf` of each point).
+fn solve(p: &[Point]) -> Solution {
     let avar: Vec<f64> = p.iter().map(|q| q.dev * q.dev).collect();
     let mut sd: Vec<f64> = p
         .iter()
         .zip(&avar)
         .map(|(q, a)| a * (2.0 / q.edf).sqrt())
         .collect();
-    let mut c = [0.0f64; 5];
+    let model_of = |c: &[f64; 6]| -> Vec<f64> {
+        p.iter()
+            .map(|q| {
+                (0..6)
+                    .map(|k| SIGNS[k] * c[k] * q.tau_s.powf(POWERS[k]))
+                    .sum()
+            })
+            .collect()
+    };
+    let mut c = [0.0f64; 6];
     for _ in 0..6 {
-        let rows: Vec<[f64; 5]> = p
+        let rows: Vec<[f64; 6]> = p
             .iter()
             .zip(&sd)
-            .map(|(q, s)| std::array::from_fn(|k| q.tau_s.powf(powers[k]) / s))
+            .map(|(q, s)| std::array::from_fn(|k| SIGNS[k] * q.tau_s.powf(POWERS[k]) / s))
             .collect();
         let b: Vec<f64> = avar.iter().zip(&sd).map(|(a, s)| a / s).collect();
         c = nnls(&rows, &b);
-        let model: Vec<f64> = p
-            .iter()
-            .map(|q| (0..5).map(|k| c[k] * q.tau_s.powf(powers[k])).sum::<f64>())
-            .collect();
-        for ((s, q), (mo, a)) in sd.iter_mut().zip(&p).zip(model.iter().zip(&avar)) {
+        for ((s, q), (mo, a)) in sd.iter_mut().zip(p).zip(model_of(&c).iter().zip(&avar)) {
             let base = if *mo > 0.0 { *mo } else { *a };
             *s = base * (2.0 / q.edf).sqrt();
         }
     }
-    let model: Vec<f64> = p
-        .iter()
-        .map(|q| (0..5).map(|k| c[k] * q.tau_s.powf(powers[k])).sum::<f64>())
-        .collect();
-    // lack of fit (Birge ratio): when the curve departs from the model by more than its own
-    // confidence intervals, every term's interval is widened by sqrt(chi2 / dof)
-    let active = c.iter().filter(|v| **v > 0.0).count();
-    let chi2: f64 = avar
-        .iter()
-        .zip(&model)
-        .zip(&sd)
-        .map(|((a, m), s)| ((a - m) / s).powi(2))
-        .sum();
-    let dof = p.len().saturating_sub(active).max(1) as f64;
-    let birge = (chi2 / dof).max(1.0);
-    let terms: [Term; 5] = std::array::from_fn(|k| {
-        if c[k] <= 0.0 {
-            return Term::missing(
-                ul[k],
-                format!(
-                    "not visible: the weighted fit puts the {} coefficient at zero",
-                    NAMES[k]
-                ),
-            );
-        }
-        let mut best = (0usize, 0.0f64, 0.0f64);
-        for (i, q) in p.iter().enumerate() {
-            let share = c[k] * q.tau_s.powf(powers[k]) / model[i];
-            let e = q.edf * share * share;
-            if e > best.1 {
-                best = (i, e, share);
-            }
-        }
-        let (i, e, share) = best;
-        // the same ratio over the taus this term dominates (share >= 1/2)
-        let (mut local, mut count) = (0.0, 0usize);
-        for (q, ((a, m), sdv)) in p.iter().zip(avar.iter().zip(&model).zip(&sd)) {
-            if c[k] * q.tau_s.powf(powers[k]) >= 0.5 * m {
-                local += ((a - m) / sdv).powi(2);
-                count += 1;
-            }
-        }
-        let local = if count >= 3 {
-            (local / count as f64).max(1.0)
-        } else {
-            1.0
-        };
-        // plus the model allowance: relative variance of the coefficient 2/e + (2 MODEL_FLOOR)^2
-        let e = 1.0 / (birge.max(local) / e + 2.0 * MODEL_FLOOR * MODEL_FLOOR);
-        if share < 0.1 || e < 1.0 {
-            return Term::missing(
-                ul[k],
-                format!(
-                    "not supported: the {} term is at most {:.0} % of the Allan variance at any tau",
-                    NAMES[k],
-                    share * 100.0
-                ),
-            );
-        }
-        let value = (c[k] / COEF[k]).sqrt();
-        let (lo, hi) = chi2_bounds(value, e, confidence);
-        Term {
-            value: Some(value),
-            unit: ul[k].to_string(),
-            ci_low: Some(lo),
-            ci_high: Some(hi),
-            tau_s: Some(p[i].tau_s),
-            reason: None,
-        }
-    });
-    assemble("weighted_fit", units, terms)
+    let model = model_of(&c);
+    Solution { c, avar, model, sd }
 }
 
-/// Lawson-Hanson non-negative least squares for five unknowns, columns scaled to unit norm.
-fn nnls(rows: &[[f64; 5]], b: &[f64]) -> [f64; 5] {
-    let mut norm = [0.0f64; 5];
+/// Mean squared normalised residual above which the short end of the curve counts as not
+/// described by the model (a 3 sigma departure, on average, of its first octave).
+pub const SHORT_END_CHI2: f64 = 9.0;
+
+/// Largest share of the model the filter's attenuation `A / tau^2` may have at the shortest
+/// tau of the fit: `-A / tau^2` is the first term of the attenuation's expansion in
+/// `1 / (tau f_c)`, which only describes the curve where it is a small correction.
+pub const MAX_ATTENUATION_SHARE: f64 = 0.1;
+
+/// The short end of the fit: the first point `j` from which the model describes the curve,
+/// and the mean squared residual of the first octave `[tau_j, 2 tau_j]` (at least 3 points)
+/// there. Scans `j = 0, 1, ..` and stops at the first whose first octave is within
+/// [`SHORT_END_CHI2`] and whose attenuation is within [`MAX_ATTENUATION_SHARE`]; never leaves out more than half the points (then the best `j` of those).
+fn short_end(p: &[Point]) -> (usize, f64) {
+    let limit = p.len() / 2;
+    let mut best = (0usize, f64::INFINITY);
+    for j in 0..=limit {
+        let sol = solve(&p[j..]);
+        let head = p[j..]
+            .iter()
+            .take_while(|q| q.tau_s <= 2.0 * p[j].tau_s * (1.0 + 1e-9))
+            .count()
+            .max(3)
+            .min(p.len() - j);
+        let score = (0..head).map(|i| sol.residual(i).powi(2)).sum::<f64>() / head as f64;
+        // the attenuation is the leading term of an expansion in 1 / (tau f_c): it only holds
+        // where it is a small correction
+        let small = sol.part(5, p[j].tau_s).abs() <= MAX_ATTENUATION_SHARE * sol.model[0];
+        if score <= SHORT_END_CHI2 && small {
+            return (j, score);
+        }
+        if score < best.1 {
+            best = (j, score);
+        }
+    }
+    best
+}
+
+/// Octaves of tau over which Allan variances are counted as one estimate in the fit's
+/// coefficient variances: overlapping Allan variances of white noise an octave apart correlate
+/// by about 1/2, and the correlation falls off slowly (about as the square root of the tau
+/// ratio), so their sum over the curve spans about four octaves.
+pub const CORRELATION_SPAN_OCTAVES: f64 = 4.0;
+
+/// Average number of points per octave of tau in `p` (1 on an octave grid, about 6 at 20 per
+/// decade).
+fn points_per_octave(p: &[Point]) -> f64 {
+    let span = (p[p.len() - 1].tau_s / p[0].tau_s).log2();
+    if span > 0.0 {
+        ((p.len() - 1) as f64 / span).max(1.0)
+    } else {
+        1.0
+    }
+}
+
+/// Term `k` (0 = Q .. 4 = R) of a solution, with its interval.
+fn term(p: &[Point], sol: &Solution, k: usize, birge: f64, confidence: f64, unit: &str) -> Term {
+    let c = &sol.c;
+    if c[k] <= 0.0 {
+        let reason = if k == 0 && c[5] > 0.0 {
+            "not visible: the curve falls below the white-noise line at the short taus (a low-pass \
+             filter's attenuation, the negative tau^-2 term of the fit)"
+                .to_string()
+        } else {
+            format!(
+                "not visible: the weighted fit puts the {} coefficient at zero",
+                NAMES[k]
+            )
+        };
+        return Term::missing(unit, reason);
+    }
+    // each term's share of the model: its part over the sum of the parts' magnitudes
+    let share = |i: usize| {
+        let total: f64 = (0..6).map(|j| sol.part(j, p[i].tau_s).abs()).sum();
+        sol.part(k, p[i].tau_s) / total
+    };
+    let mut best = (0usize, 0.0f64, 0.0f64);
+    for (i, q) in p.iter().enumerate() {
+        let f = share(i);
+        let e = q.edf * f * f;
+        if e > best.1 {
+            best = (i, e, f);
+        }
+    }
+    let (i, e, share_best) = best;
+    // the coefficient's own variance from the fit, where the terms share the taus (with the
+    // filter's attenuation above all): Allan variances less than CORRELATION_SPAN apart are
+    // nearly the same estimate, so the weighted least-squares variance is scaled by the number
+    // of points in that span
+    let e = match sol.relative_variance(p, k) {
+        Some(rv) if rv > 0.0 => e.min(2.0 / (rv * points_per_octave(p) * CORRELATION_SPAN_OCTAVES)),
+        _ => e,
+    };
+    // the same ratio over the taus this term dominates (share >= 1/2)
+    let (mut local, mut count) = (0.0, 0usize);
+    for j in (0..p.len()).filter(|&j| share(j) >= 0.5) {
+        local += sol.residual(j).powi(2);
+        count += 1;
+    }
+    let local = if count >= 3 {
+        (local / count as f64).max(1.0)
+    } else {
+        1.0
+    };
+    // plus the model allowance: relative variance of the coefficient 2/e + (2 MODEL_FLOOR)^2
+    let e = 1.0 / (birge.max(local) / e + 2.0 * MODEL_FLOOR * MODEL_FLOOR);
+    if share_best < 0.1 || e < 1.0 {
+        return Term::missing(
+            unit,
+            format!(
+                "not supported: the {} term is at most {:.0} % of the Allan variance at any tau",
+                NAMES[k],
+                share_best * 100.0
+            ),
+        );
+    }
+    let value = (c[k] / COEF[k]).sqrt();
+    let (lo, hi) = chi2_bounds(value, e, confidence);
+    Term {
+        value: Some(value),
+        unit: unit.to_string(),
+        ci_low: Some(lo),
+        ci_high: Some(hi),
+        tau_s: Some(p[i].tau_s),
+        reason: None,
+    }
+}
+
+/// Lawson-Hanson non-negative least squares for `C` unknowns, columns scaled to unit norm.
+fn nnls<const C: usize>(rows: &[[f64; C]], b: &[f64]) -> [f64; C] {
+    let mut norm = [0.0f64; C];
     for r in rows {
-        for k in 0..5 {
+        for k in 0..C {
             norm[k] += r[k] * r[k];
         }
     }
-    let norm: [f64; 5] = std::array::from_fn(|k| if norm[k] > 0.0 { norm[k].sqrt() } else { 1.0 });
-    let a: Vec<[f64; 5]> = rows
+    let norm: [f64; C] = std::array::from_fn(|k| if norm[k] > 0.0 { norm[k].sqrt() } else { 1.0 });
+    let a: Vec<[f64; C]> = rows
         .iter()
         .map(|r| std::array::from_fn(|k| r[k] / norm[k]))
         .collect();
-    let grad = |x: &[f64; 5]| -> [f64; 5] {
-        let mut w = [0.0; 5];
+    let grad = |x: &[f64; C]| -> [f64; C] {
+        let mut w = [0.0; C];
         for (r, bi) in a.iter().zip(b) {
-            let res = bi - (0..5).map(|k| r[k] * x[k]).sum::<f64>();
-            for k in 0..5 {
+            let res = bi - (0..C).map(|k| r[k] * x[k]).sum::<f64>();
+            for k in 0..C {
                 w[k] += r[k] * res;
             }
         }
         w
     };
-    let mut x = [0.0f64; 5];
-    let mut passive = [false; 5];
+    let mut x = [0.0f64; C];
+    let mut passive = [false; C];
     let scale_b = b.iter().map(|v| v * v).sum::<f64>().sqrt().max(1e-300);
     let tol = 1e-12 * scale_b;
     for _outer in 0..30 {
         let w = grad(&x);
-        let cand = (0..5)
+        let cand = (0..C)
             .filter(|&k| !passive[k])
             .max_by(|&i, &j| w[i].total_cmp(&w[j]));
         let Some(t) = cand else { break };
@@ -480,12 +782,12 @@ fn nnls(rows: &[[f64; 5]], b: &[f64]) -> [f64; 5] {
         passive[t] = true;
         for _inner in 0..30 {
             let z = ls_subset(&a, b, &passive);
-            if (0..5).all(|k| !passive[k] || z[k] > 0.0) {
+            if (0..C).all(|k| !passive[k] || z[k] > 0.0) {
                 x = z;
                 break;
             }
             let mut alpha = 1.0f64;
-            for k in 0..5 {
+            for k in 0..C {
                 if passive[k] && z[k] <= 0.0 {
                     let den = x[k] - z[k];
                     if den > 0.0 {
@@ -493,7 +795,7 @@ fn nnls(rows: &[[f64; 5]], b: &[f64]) -> [f64; 5] {
                     }
                 }
             }
-            for k in 0..5 {
+            for k in 0..C {
                 x[k] += alpha * (z[k] - x[k]);
                 if passive[k] && x[k] <= 1e-300 {
                     passive[k] = false;
@@ -506,8 +808,8 @@ fn nnls(rows: &[[f64; 5]], b: &[f64]) -> [f64; 5] {
 }
 
 /// Least squares on the passive columns by modified Gram-Schmidt.
-fn ls_subset(a: &[[f64; 5]], b: &[f64], passive: &[bool; 5]) -> [f64; 5] {
-    let cols: Vec<usize> = (0..5).filter(|&k| passive[k]).collect();
+fn ls_subset<const C: usize>(a: &[[f64; C]], b: &[f64], passive: &[bool; C]) -> [f64; C] {
+    let cols: Vec<usize> = (0..C).filter(|&k| passive[k]).collect();
     let nr = a.len();
     let mut q: Vec<Vec<f64>> = cols
         .iter()
@@ -546,7 +848,7 @@ fn ls_subset(a: &[[f64; 5]], b: &[f64], passive: &[bool; 5]) -> [f64; 5] {
             0.0
         };
     }
-    let mut out = [0.0; 5];
+    let mut out = [0.0; C];
     for (i, &k) in cols.iter().enumerate() {
         out[k] = z[i];
     }
