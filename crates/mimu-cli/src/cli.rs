@@ -1,5 +1,5 @@
 //! Command-line arguments. Each subcommand's arguments live beside its command in `commands/`.
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::commands;
 
@@ -41,4 +41,12 @@ pub enum Command {
     Convert(commands::convert::Args),
     /// Each sensor's rate against the fused rate over time, plus a zoom (the paper's Figs 6-7).
     Plot(commands::plot::Args),
+}
+
+/// The command line parsed, with negative numbers taken as values in every subcommand
+/// (`--from-s -0.5`, `--min-static-s -1` reach the command, which says what is wrong with them).
+pub fn parse() -> Cli {
+    let command = Cli::command().mut_subcommands(|s| s.allow_negative_numbers(true));
+    let matches = command.get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
 }

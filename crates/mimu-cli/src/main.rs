@@ -5,7 +5,7 @@ mod cli;
 mod commands;
 
 fn main() -> ExitCode {
-    let args = <cli::Cli as clap::Parser>::parse();
+    let args = cli::parse();
     match commands::run(args) {
         Ok(code) => code,
         Err(err) => {

@@ -56,6 +56,8 @@ use mimu_io::kalibr::KalibrChain;
 use mimu_io::kalibr_match::Matching;
 use mimu_io::{Calibration, Frame, FrameReader, GyroUnit, ImuCalibration};
 
+use crate::static_detect::{StaticOptions, describe_s, detect_static};
+
 use crate::error::{Error, Result, fail};
 
 /// Overlapping Allan terms (summed over segments) needed at tau = 1 s before its ARW is used:
@@ -87,6 +89,9 @@ pub enum Selection {
     },
     /// These sections (each a segment of its own).
     Sections(Vec<Section>),
+    /// The stretches at rest found by [`crate::static_detect`] (gyroscopes, and the
+    /// accelerometers where the log has them).
+    Detect(StaticOptions),
 }
 
 /// Rotations (and optionally the noise) from a Kalibr chain.
@@ -122,14 +127,23 @@ pub struct Calibrated {
     pub segments: usize,
     /// Frames left out because an IMU had no sample there.
     pub invalid: u64,
+    /// With [`Selection::Detect`]: the static segments used, `(start, end)` \[s after the first
+    /// frame\].
+    pub detected: Option<Vec<(f64, f64)>>,
 }
 
 /// The static samples, per segment and IMU.
 struct Static {
     bias: Vec<SensorBiasEstimator<f64>>,
     segments: Vec<Vec<Vec<[f64; 3]>>>,
+    /// With [`Selection::Detect`]: the accelerometers beside `segments` (if the log has them).
+    accel: Vec<Vec<Vec<[f64; 3]>>>,
+    /// The time of each segment's first sample \[s after the first frame\].
+    start_s: Vec<f64>,
     frames: u64,
     last_rel_s: f64,
+    /// The last frame read \[s after the first\].
+    read_s: f64,
     invalid: u64,
 }
 
@@ -139,11 +153,15 @@ fn collect(
     progress: &mut dyn FnMut(u64),
 ) -> Result<Static> {
     let n = reader.meta().imu_count;
+    let keep_accel = matches!(selection, Selection::Detect(_)) && reader.meta().has_accel();
     let mut s = Static {
         bias: (0..n).map(|_| SensorBiasEstimator::new()).collect(),
         segments: Vec::new(),
+        accel: Vec::new(),
+        start_s: Vec::new(),
         frames: 0,
         last_rel_s: 0.0,
+        read_s: 0.0,
         invalid: 0,
     };
     let mut frame = Frame::for_meta(reader.meta());
@@ -154,8 +172,9 @@ fn collect(
         let rel = (frame.t_ns - t0) as f64 * 1e-9;
         let index = s.frames;
         s.frames += 1;
+        s.read_s = rel;
         let (segment, past_end) = match selection {
-            Selection::All => (Some(0), false),
+            Selection::All | Selection::Detect(_) => (Some(0), false),
             Selection::Window { from_s, to_s } => (
                 (from_s.is_none_or(|f| rel >= f) && to_s.is_none_or(|t| rel < t)).then_some(0),
                 to_s.is_some_and(|t| rel >= t),
@@ -183,6 +202,9 @@ fn collect(
         }
         if current != Some(seg) || s.segments.is_empty() {
             s.segments.push(vec![Vec::new(); n]);
+            s.accel
+                .push(vec![Vec::new(); if keep_accel { n } else { 0 }]);
+            s.start_s.push(rel);
             current = Some(seg);
         }
         let last = s.segments.len() - 1;
@@ -190,9 +212,89 @@ fn collect(
             s.bias[i].push(frame.gyro[i]);
             s.segments[last][i].push(frame.gyro[i]);
         }
+        if keep_accel {
+            for (i, a) in s.accel[last].iter_mut().enumerate() {
+                a.push(frame.accel[i]);
+            }
+        }
         s.last_rel_s = rel;
     }
     Ok(s)
+}
+
+/// Keeps only the stretches at rest of every collected segment ([`Selection::Detect`]), and
+/// the bias estimators on them; returns the segments kept, `(start, end)` \[s\].
+fn keep_static(
+    s: &mut Static,
+    rate_hz: f64,
+    options: &StaticOptions,
+    source: &str,
+) -> Result<Vec<(f64, f64)>> {
+    let (mut segments, mut start_s, mut used) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut windows, mut at_rest) = (0, 0);
+    for (k, seg) in s.segments.iter().enumerate() {
+        let mut sensors: Vec<&[[f64; 3]]> = seg.iter().map(Vec::as_slice).collect();
+        sensors.extend(s.accel[k].iter().map(Vec::as_slice));
+        if sensors.first().is_none_or(|x| x.is_empty()) {
+            continue;
+        }
+        let d = detect_static(&sensors, rate_hz, None, options)?;
+        (windows, at_rest) = (windows + d.windows, at_rest + d.static_windows);
+        for g in &d.segments {
+            let t0 = s.start_s[k] + g.start as f64 / rate_hz;
+            used.push((t0, s.start_s[k] + g.end as f64 / rate_hz));
+            start_s.push(t0);
+            segments.push(
+                seg.iter()
+                    .map(|x| x[g.start..g.end].to_vec())
+                    .collect::<Vec<_>>(),
+            );
+        }
+    }
+    if segments.is_empty() {
+        fail!(
+            "{source}: no stretch at rest of at least {} s (the moving-variance test found {at_rest} \
+             of {windows} windows of {} s at rest: variance at most {} times the white noise of \
+             every gyroscope{} channel); calibration needs data at rest: give the static part \
+             with --from-s/--to-s or --sections",
+            options.min_segment_s,
+            options.window_s,
+            options.variance_ratio,
+            if s.accel.iter().any(|a| !a.is_empty()) {
+                " and accelerometer"
+            } else {
+                ""
+            }
+        );
+    }
+    s.bias = (0..s.bias.len())
+        .map(|_| SensorBiasEstimator::new())
+        .collect();
+    for seg in &segments {
+        for (i, b) in s.bias.iter_mut().enumerate() {
+            for r in &seg[i] {
+                b.push(*r);
+            }
+        }
+    }
+    (s.segments, s.start_s, s.accel) = (segments, start_s, Vec::new());
+    Ok(used)
+}
+
+/// An error if `selection`'s window starts or ends past the log's last frame (`last_s` after
+/// its first).
+fn check_window(selection: &Selection, last_s: f64, rate_hz: f64, source: &str) -> Result<()> {
+    if let Selection::Window { from_s, to_s } = selection {
+        let end_s = last_s + 1.0 / rate_hz;
+        for (name, v) in [("--from-s", from_s), ("--to-s", to_s)] {
+            if let Some(v) = v
+                && *v > end_s
+            {
+                fail!("{source}: {name} {v} s is past the end of the log ({end_s:.3} s long)");
+            }
+        }
+    }
+    Ok(())
 }
 
 /// The overlapping Allan variance at `m` pooled over the segments of IMU `i`, axis `a`
@@ -394,7 +496,18 @@ pub fn calibrate(
     progress: &mut dyn FnMut(u64),
 ) -> Result<Calibrated> {
     let meta = reader.meta().clone();
-    let s = collect(reader, &options.selection, progress)?;
+    let mut s = collect(reader, &options.selection, progress)?;
+    let rate_hz = meta
+        .nominal_rate_hz
+        .unwrap_or_else(|| s.frames.saturating_sub(1) as f64 / s.read_s.max(f64::MIN_POSITIVE));
+    let detected = match &options.selection {
+        Selection::Detect(o) => Some(keep_static(&mut s, rate_hz, o, &options.source)?),
+        Selection::Window { .. } => {
+            check_window(&options.selection, s.read_s, rate_hz, &options.source)?;
+            None
+        }
+        _ => None,
+    };
     let samples = s
         .bias
         .first()
@@ -406,9 +519,6 @@ pub fn calibrate(
             options.source
         );
     }
-    let rate_hz = meta
-        .nominal_rate_hz
-        .unwrap_or_else(|| s.frames.saturating_sub(1) as f64 / s.last_rel_s.max(f64::MIN_POSITIVE));
     let unit = meta.gyro_unit;
     let (m1, m3) = ((rate_hz.round()) as u64, (3.0 * rate_hz).round() as u64);
     let terms = |m: u64| -> u64 {
@@ -498,12 +608,19 @@ pub fn calibrate(
             bias_method(&white_se)
         )),
         source: Some(format!(
-            "{} ({samples} static samples in {segments} segment(s){})",
+            "{} ({samples} static samples in {segments} segment(s){}{})",
             options.source,
             if s.invalid > 0 {
                 format!(", {} frames without every IMU left out", s.invalid)
             } else {
                 String::new()
+            },
+            match &detected {
+                Some(d) => format!(
+                    "; found at rest by the moving-variance test (mimu::static_detect): {}",
+                    describe_s(d)
+                ),
+                None => String::new(),
             }
         )),
         imu: imus,
@@ -513,6 +630,7 @@ pub fn calibrate(
         samples,
         segments,
         invalid: s.invalid,
+        detected,
     })
 }
 

@@ -2,7 +2,8 @@
 //! - ARW and bias instability from the Allan deviation (mimu-allan, the paper's slope lines) of
 //!   the error against the truth, or of the output itself without a truth (static logs only);
 //! - std at constant rate: of the error where the truth is constant from 1 s before to 1 s
-//!   after (the smoothing filter looks ahead); without a truth, of the whole output;
+//!   after (the smoothing filter looks ahead); without a truth, of the output over the frames
+//!   at rest, none without them;
 //! - RMS tracking error against the truth (from 1 s on) and the lag that minimises it;
 //! - CPU cost: the wall time of the method's loop over the log in memory, ns per frame.
 use mimu_allan::{Options, Phase, TermUnits, analyze, fit};
@@ -41,8 +42,10 @@ pub struct CompareOptions<'a> {
     pub specs: Vec<Spec>,
     /// The true body rate at each frame \[deg/s\] (see [`crate::truth::read_truth`]).
     pub truth: Option<&'a [[f64; 3]]>,
-    /// Without a truth: frames at rest from the start.
-    pub static_frames: Option<usize>,
+    /// Without a truth: the frames at rest (true rate 0) the Allan terms and the std are
+    /// scored over. Without a truth and without them those columns are `None`: the output of
+    /// a moving log has no noise figure of its own.
+    pub static_frames: Option<std::ops::Range<usize>>,
     /// The Kalman baseline's tuning (and its horizon: the UFIR methods' N).
     pub kalman: KalmanTuning,
     /// The horizon the Kalman filter's bandwidth is matched to.
@@ -81,7 +84,7 @@ pub fn compare(log: &Loaded, calib: &Calibration, options: &CompareOptions) -> R
             spec,
             &out,
             options.truth,
-            options.static_frames,
+            options.static_frames.clone(),
             to_deg,
             rate_hz,
         ));
@@ -138,7 +141,7 @@ pub fn score(
     spec: Spec,
     out: &Output,
     truth: Option<&[[f64; 3]]>,
-    static_frames: Option<usize>,
+    static_frames: Option<std::ops::Range<usize>>,
     to_deg: f64,
     rate_hz: f64,
 ) -> Score {
@@ -154,10 +157,10 @@ pub fn score(
                 .flatten()
         })
         .collect();
-    if let Some(m) = static_frames {
+    if let Some(m) = &static_frames {
         // at rest: skip the filters' start-up (their horizon, at most 1 s)
-        let start = (spec_horizon(spec) as i64).min(settle) as usize;
-        pairs.retain(|(i, _)| *i >= start && *i < m);
+        let start = m.start + (spec_horizon(spec) as i64).min(settle) as usize;
+        pairs.retain(|(i, _)| *i >= start && *i < m.end);
     }
     let mut s = Score {
         method: spec.name(),
@@ -170,6 +173,9 @@ pub fn score(
         cpu_ns_per_frame: out.ns_per_frame,
     };
     for a in 0..3 {
+        if truth.is_none() && static_frames.is_none() {
+            break;
+        }
         let series: Vec<f64> = match truth {
             Some(t) => pairs.iter().map(|(i, r)| r[a] - t[*i][a]).collect(),
             None => pairs.iter().map(|(_, r)| r[a]).collect(),

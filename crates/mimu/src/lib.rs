@@ -20,6 +20,7 @@
 //! - [`info`]: what a log holds, in one streaming pass (statistics, saturation, stuck runs,
 //!   intervals, integrated sections).
 //! - [`simulate`]: a seeded array simulation written as a log and its truth.
+//! - [`static_detect`]: the stretches of a log at rest (moving variance against the white noise).
 //! - [`saturation`]: the clip level of the part (32767 LSB at its full scale).
 //! - [`reproduce`]: the paper's experiments, report and figures; [`plot`]: the figures (SVG or
 //!   PNG with an embedded font: Allan deviations, time series, horizon curves).
@@ -46,6 +47,7 @@ pub mod plot;
 pub mod reproduce;
 pub mod saturation;
 pub mod simulate;
+pub mod static_detect;
 pub mod truth;
 
 pub use error::{Error, Result};

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use anyhow::bail;
 use mimu::calibrate::{CalibrateOptions, KalibrOptions, Selection, calibrate};
+use mimu::static_detect::{StaticOptions, describe_s};
 use mimu_io::kalibr::KalibrChain;
 use mimu_io::kalibr_match::Matching;
 
@@ -50,6 +51,13 @@ pub struct Args {
     /// Which sections are static (comma separated); default all of --sections.
     #[arg(long = "static", value_delimiter = ',')]
     pub static_sections: Vec<String>,
+    /// Use the whole log (or the --from-s/--to-s window) as it is, without looking for the
+    /// stretches at rest (the default finds them: `mimu::static_detect`).
+    #[arg(long)]
+    pub whole_log: bool,
+    /// Without --from-s/--to-s/--sections: the shortest stretch at rest that is used, s.
+    #[arg(long, default_value_t = 2.0)]
+    pub min_static_s: f64,
     /// Take the ARW from the Kalibr chain's `gyroscope_noise_density` (and the RRW from its
     /// `gyroscope_random_walk`) instead of the static log; the bias still comes from the log.
     #[arg(long, requires = "kalibr_chain")]
@@ -74,7 +82,16 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let selection = match &args.sections {
         Some(path) => Selection::Sections(sections(path, &args.static_sections)?),
         None if !args.static_sections.is_empty() => bail!("--static needs --sections"),
-        None if args.from_s.is_none() && args.to_s.is_none() => Selection::All,
+        None if args.from_s.is_none() && args.to_s.is_none() && args.whole_log => Selection::All,
+        None if args.from_s.is_none() && args.to_s.is_none() => {
+            if !(args.min_static_s.is_finite() && args.min_static_s > 0.0) {
+                bail!("--min-static-s {} must be positive", args.min_static_s);
+            }
+            Selection::Detect(StaticOptions {
+                min_segment_s: args.min_static_s,
+                ..StaticOptions::default()
+            })
+        }
         None => Selection::Window {
             from_s: args.from_s,
             to_s: args.to_s,
@@ -118,6 +135,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         out.samples as f64 / c.rate_hz,
         args.output.display()
     );
+    if let Some(d) = &out.detected {
+        eprintln!(
+            "  at rest (moving-variance test; --from-s/--to-s or --sections to choose): {}",
+            describe_s(d)
+        );
+    }
     for i in &c.imu {
         let se = i.bias_std_error.unwrap_or([f64::NAN; 3]);
         eprintln!(

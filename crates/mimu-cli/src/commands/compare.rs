@@ -17,11 +17,13 @@
 //!
 //! Everything is scored in deg/s.
 use std::io::Write;
+use std::ops::Range;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
 use mimu::compare::{CompareOptions, Score, compare, mean3, standard_specs};
+use mimu::static_detect::{StaticOptions, detect_static};
 use mimu::truth::read_truth;
 use mimu_io::Calibration;
 
@@ -48,7 +50,10 @@ pub struct Args {
     #[arg(long, default_value_t = 30)]
     pub horizon: usize,
     /// Without a truth: the log is at rest until this many seconds after its first frame, so
-    /// the Allan terms and the std at constant rate are scored there (true rate 0).
+    /// the Allan terms and the std at constant rate are scored there (true rate 0). Without it
+    /// (and without --truth) they are scored over the longest stretch at rest the
+    /// moving-variance test finds (`mimu::static_detect`, against the calibration's ARW), and
+    /// left out ("-") if there is none.
     #[arg(long, conflicts_with = "truth")]
     pub static_until_s: Option<f64>,
     /// Repetitions of each method's loop for the CPU figure (the fastest is kept).
@@ -62,6 +67,91 @@ pub struct Args {
     /// Write the scores as JSON to this file, `-` for stdout (then no table).
     #[arg(long)]
     pub json: Option<PathBuf>,
+}
+
+/// What the Allan and std columns are computed on.
+enum Rest {
+    /// The error against the truth.
+    Truth,
+    /// The output over frames the user said are at rest.
+    Given(Range<usize>),
+    /// The output over the longest stretch at rest found in the log.
+    Found(Range<usize>),
+    /// Nothing: the log has no stretch at rest.
+    None,
+}
+
+impl Rest {
+    fn describe(&self, log: &Loaded) -> String {
+        let span = |r: &Range<usize>| {
+            let t0 = log.t_s[0];
+            let end = log
+                .t_s
+                .get(r.end)
+                .copied()
+                .unwrap_or(log.t_s[log.t_s.len() - 1]);
+            format!("{:.2}-{:.2} s", log.t_s[r.start] - t0, end - t0)
+        };
+        match self {
+            Rest::Truth => "error against the truth".into(),
+            Rest::Given(r) => format!("output at rest (--static-until-s): {}", span(r)),
+            Rest::Found(r) => format!(
+                "output over the longest stretch at rest (moving-variance test, mimu::static_detect): {}",
+                span(r)
+            ),
+            Rest::None => {
+                "no stretch at rest found (moving-variance test, mimu::static_detect): the ARW, \
+                 bias instability and std columns need one or a truth (--truth, --static-until-s)"
+                    .into()
+            }
+        }
+    }
+}
+
+/// The frames at rest: the first `static_until_s` seconds, else the longest stretch found by
+/// the moving-variance test against the calibration's white noise (`sigma^2 = ARW^2 rate`).
+fn at_rest(log: &Loaded, calib: &Calibration, static_until_s: Option<f64>) -> anyhow::Result<Rest> {
+    let t0 = log.t_s[0];
+    let span_s = log.t_s[log.t_s.len() - 1] - t0;
+    if let Some(s) = static_until_s {
+        if !(s.is_finite() && s > 0.0) {
+            bail!("--static-until-s {s} s must be positive");
+        }
+        if s > span_s + 1.0 / log.rate_hz() {
+            bail!("--static-until-s {s} s is past the end of the log ({span_s:.3} s long)");
+        }
+        return Ok(Rest::Given(
+            0..log.t_s.iter().take_while(|t| **t - t0 < s).count(),
+        ));
+    }
+    let rate_hz = log.rate_hz();
+    let to_log = calib.gyro_unit.factor_to(log.unit);
+    let expected: Vec<f64> = calib
+        .imu
+        .iter()
+        .flat_map(|c| c.arw.map(|n| (n * to_log).powi(2) * rate_hz))
+        .collect();
+    let series: Vec<Vec<[f64; 3]>> = (0..log.imu_count)
+        .map(|i| {
+            log.gyro
+                .iter()
+                .zip(&log.valid)
+                .map(|(g, v)| if v[i] { g[i] } else { [f64::NAN; 3] })
+                .collect()
+        })
+        .collect();
+    let sensors: Vec<&[[f64; 3]]> = series.iter().map(Vec::as_slice).collect();
+    let found = detect_static(
+        &sensors,
+        rate_hz,
+        Some(&expected),
+        &StaticOptions::default(),
+    )?;
+    Ok(found
+        .segments
+        .iter()
+        .max_by_key(|g| g.len())
+        .map_or(Rest::None, |g| Rest::Found(g.start..g.end)))
 }
 
 fn cell(v: Option<f64>, prec: usize) -> String {
@@ -102,13 +192,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         }
         None => None,
     };
-    let static_frames = match args.static_until_s {
-        Some(s) if s.is_finite() && s > 0.0 => {
-            let t0 = log.t_s[0];
-            Some(log.t_s.iter().take_while(|t| **t - t0 < s).count())
-        }
-        Some(s) => bail!("--static-until-s {s} s must be positive"),
-        None => None,
+    let rest = if truth.is_some() {
+        Rest::Truth
+    } else {
+        at_rest(&log, &calib, args.static_until_s)?
+    };
+    let static_frames = match &rest {
+        Rest::Given(r) | Rest::Found(r) => Some(r.clone()),
+        Rest::Truth | Rest::None => None,
     };
     let options = CompareOptions {
         specs: standard_specs(args.single, args.horizon),
@@ -126,11 +217,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         "imus": log.imu_count,
         "rate_hz": rate_hz,
         "truth": args.truth.as_ref().map(|p| p.display().to_string()),
-        "allan_of": match (truth.is_some(), static_frames) {
-            (true, _) => "error against the truth".to_string(),
-            (false, Some(m)) => format!("output over the first {m} frames (at rest)"),
-            (false, None) => "output (meaningful on a static log only)".to_string(),
-        },
+        "allan_of": rest.describe(&log),
         "units": {
             "arw_deg_per_sqrt_s": "deg/sqrt(s)", "bias_instability_deg_per_h": "deg/h",
             "std_constant_dps": "deg/s", "rms_error_dps": "deg/s", "lag_ms": "ms",
@@ -149,7 +236,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let r = if to_stdout {
         writeln!(o, "{}", serde_json::to_string_pretty(&doc)?)
     } else {
-        table(&mut o, &args, &log, rate_hz, truth.is_some(), &scores)
+        table(&mut o, &args, &log, rate_hz, &rest, &scores)
     };
     match r {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
@@ -165,7 +252,7 @@ fn table(
     args: &Args,
     log: &Loaded,
     rate_hz: f64,
-    has_truth: bool,
+    rest: &Rest,
     scores: &[Score],
 ) -> std::io::Result<()> {
     writeln!(
@@ -174,12 +261,10 @@ fn table(
         args.log.display(),
         log.t_s.len(),
         log.imu_count,
-        match (has_truth, args.static_until_s) {
-            (true, _) => "Allan and std of the error against the truth".to_string(),
-            (false, Some(s)) =>
-                format!("no truth: Allan and std of the output while at rest (first {s} s)"),
-            (false, None) =>
-                "no truth: Allan and std of the output itself (static logs only)".to_string(),
+        match rest {
+            Rest::Truth => "Allan and std of the error against the truth".to_string(),
+            Rest::None => format!("no truth: {}", rest.describe(log)),
+            _ => format!("no truth: Allan and std of the {}", rest.describe(log)),
         }
     )?;
     writeln!(

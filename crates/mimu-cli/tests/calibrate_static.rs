@@ -1,0 +1,156 @@
+//! `mimu calibrate` uses only the stretches at rest of a log: a moving log (a 0.5 Hz sine) is
+//! refused, a log with motion between rests is calibrated from the rests, a window past the end
+//! is an error; `mimu compare` without a truth scores the Allan columns only where at rest.
+mod common;
+use common::{mimu, ok, stderr, tmp};
+
+use std::path::{Path, PathBuf};
+
+/// The paper preset's imu0 ARW (Table 1), deg/sqrt(s).
+const TRUTH_ARW: [f64; 3] = [0.0108, 0.0107, 0.0126];
+
+fn simulate(dir: &Path, name: &str, profile: &str, seed: &str) -> PathBuf {
+    let log = dir.join(format!("{name}.csv"));
+    ok(&mimu(&[
+        "simulate",
+        "--preset",
+        "paper",
+        "--profile",
+        profile,
+        "--duration",
+        "60",
+        "--seed",
+        seed,
+        "-o",
+        log.to_str().unwrap(),
+    ]));
+    log
+}
+
+fn calibrate(log: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
+    let head = [
+        "calibrate",
+        log.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ];
+    mimu(&[&head[..], extra].concat())
+}
+
+#[test]
+fn a_log_in_motion_throughout_is_refused() {
+    let dir = tmp("sine");
+    let log = simulate(&dir, "sine", "sine:0.5:45", "1");
+    let out = dir.join("sine.toml");
+    let o = calibrate(&log, &out, &[]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("no stretch at rest") && e.contains("--from-s"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // the whole log taken as static, as before: an ARW three orders of magnitude off
+    ok(&calibrate(&log, &out, &["--whole-log"]));
+    let c = mimu_io::Calibration::read(&out).unwrap();
+    eprintln!(
+        "FIGURES sine --whole-log arw z = {} deg/sqrt(s)",
+        c.imu[0].arw[2]
+    );
+    assert!(c.imu[0].arw[2] > 100.0 * TRUTH_ARW[2]);
+}
+
+#[test]
+fn only_the_stretches_at_rest_are_used() {
+    let dir = tmp("mixed");
+    let log = simulate(&dir, "mixed", "seq:static@20,sine:0.5:45@20,static@20", "2");
+    let out = dir.join("mixed.toml");
+    let o = calibrate(&log, &out, &[]);
+    ok(&o);
+    let e = stderr(&o);
+    assert!(e.contains("at rest (moving-variance test"), "{e}");
+    let c = mimu_io::Calibration::read(&out).unwrap();
+    let source = c.source.clone().unwrap();
+    assert!(source.contains("in 2 segment(s)"), "{source}");
+    // the rests are 0-20 s and 40-60 s: 39 s of them found (half a window trimmed at the motion)
+    let samples = c.imu[0].samples.unwrap();
+    assert!((7600..=8000).contains(&samples), "{samples} samples");
+    eprintln!(
+        "FIGURES mixed log arw = {:?} deg/sqrt(s) from {samples} samples",
+        c.imu[0].arw
+    );
+    for a in 0..3 {
+        let r = c.imu[0].arw[a] / TRUTH_ARW[a];
+        assert!((0.8..1.25).contains(&r), "axis {a}: arw ratio {r}");
+    }
+    // the sine about z never reaches the bias: the paper preset's imu0 z bias is 0.27 deg/s
+    assert!(
+        (c.imu[0].bias[2] - 0.27).abs() < 0.02,
+        "{:?}",
+        c.imu[0].bias
+    );
+}
+
+#[test]
+fn windows_past_the_end_are_errors() {
+    let dir = tmp("window");
+    let log = simulate(&dir, "static", "static", "3");
+    let out = dir.join("w.toml");
+    for flag in ["--to-s", "--from-s"] {
+        let o = calibrate(&log, &out, &[flag, "75"]);
+        assert!(!o.status.success(), "{flag}");
+        let e = stderr(&o);
+        assert!(
+            e.contains(flag) && e.contains("past the end of the log"),
+            "{e}"
+        );
+    }
+    ok(&calibrate(&log, &out, &["--to-s", "30"]));
+    let o = calibrate(&log, &out, &["--min-static-s", "-1"]);
+    assert!(!o.status.success() && stderr(&o).contains("--min-static-s"));
+}
+
+fn compare_table(log: &Path, calib: &Path, extra: &[&str]) -> std::process::Output {
+    let head = [
+        "compare",
+        log.to_str().unwrap(),
+        "--calib",
+        calib.to_str().unwrap(),
+        "--cpu-repeats",
+        "1",
+    ];
+    mimu(&[&head[..], extra].concat())
+}
+
+#[test]
+fn compare_without_truth_needs_a_stretch_at_rest() {
+    let dir = tmp("compare");
+    let calib_log = simulate(&dir, "calib", "static", "4");
+    let calib = dir.join("calib.toml");
+    ok(&calibrate(&calib_log, &calib, &[]));
+    // in motion throughout: no Allan numbers, and it says why
+    let sine = simulate(&dir, "sine", "sine:0.5:45", "5");
+    let o = compare_table(&sine, &calib, &[]);
+    ok(&o);
+    let t = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(
+        t.contains("no stretch at rest found") && t.contains("need one"),
+        "{t}"
+    );
+    let mmse = t.lines().find(|l| l.starts_with("mmse ")).unwrap();
+    let cells: Vec<&str> = mmse.split_whitespace().collect();
+    assert_eq!(&cells[1..4], &["-", "-", "-"], "{mmse}");
+    // rests around the motion: scored over the longest one
+    let mixed = simulate(&dir, "mixed", "seq:static@20,sine:0.5:45@20,static@20", "6");
+    let o = compare_table(&mixed, &calib, &[]);
+    ok(&o);
+    let t = String::from_utf8_lossy(&o.stdout).into_owned();
+    assert!(t.contains("longest stretch at rest"), "{t}");
+    let mmse = t.lines().find(|l| l.starts_with("mmse ")).unwrap();
+    let arw: f64 = mmse.split_whitespace().nth(1).unwrap().parse().unwrap();
+    // four IMUs fused by inverse variance: about 0.0051 deg/sqrt(s)
+    assert!((0.004..0.0065).contains(&arw), "{mmse}");
+    // --static-until-s past the end
+    let o = compare_table(&mixed, &calib, &["--static-until-s", "61"]);
+    assert!(!o.status.success() && stderr(&o).contains("past the end of the log"));
+}

@@ -1,0 +1,359 @@
+//! The stretches of a log at rest, found by a moving-variance test against the white noise.
+//!
+//! The log is cut into windows of `W = window_s * rate_hz` samples. For every channel `c`
+//! (three per gyroscope, three per accelerometer where the log has them) and window `w`:
+//!
+//! - the window's variance `v_wc = (1 / (W - 1)) sum_k (y_k - mean_w)^2`;
+//! - its white noise, from differences at a lag of `L = max(1, round(0.02 s * rate_hz))`
+//!   samples: `d_wc = (1 / (2 (W - L))) sum_k (y_{k+L} - y_k)^2`. For white noise of variance
+//!   `sigma^2` both are `sigma^2`; smooth motion (a 0.5 Hz sine, a turn) adds to `v` its own
+//!   variance but to `d` only its change over `L` samples, `(2 pi f L / rate_hz)^2` of it, and
+//!   a sensor low-pass filtered well below `rate_hz / (2 L)` still gives `d = sigma^2`.
+//!
+//! The expected white-noise variance `s_c^2` of a channel is given (the calibration's ARW:
+//! `s^2 = ARW^2 rate_hz`) or else measured: the 20th percentile of `d_wc` over the windows (the
+//! quiet part of the log; at least the quantisation noise `q^2 / 12`, `q` the channel's smallest
+//! step). A window is at rest when every channel has `v_wc <= ratio * s_c^2` (default ratio 3,
+//! a standard deviation 1.7 times the noise: white noise over a 1 s window at 100 Hz exceeds it
+//! with a probability below 1e-30). Consecutive windows at rest make a segment; each segment is
+//! shortened by half a window at each end that borders motion, and segments shorter than
+//! `min_segment_s` are dropped.
+//!
+//! A constant rate (a turntable) looks like a bias to a gyroscope: only accelerometers (gravity
+//! turning in the sensor frame) tell it from rest.
+//!
+//! # Examples
+//! ```
+//! use mimu::static_detect::{StaticOptions, detect_static};
+//! // 200 Hz: 10 s at rest, 10 s of a 0.5 Hz sine of 20 deg/s, 10 s at rest
+//! let mut x = 7u64;
+//! let gyro: Vec<[f64; 3]> = (0..6000).map(|k| {
+//!     let t = k as f64 / 200.0;
+//!     let motion = if (10.0..20.0).contains(&t) { 20.0 * (std::f64::consts::PI * t).sin() } else { 0.0 };
+//!     let mut e = [0.0; 3];
+//!     for v in &mut e {
+//!         x = x.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+//!         *v = ((x >> 11) as f64 / (1u64 << 53) as f64 - 0.5) * 0.6;
+//!     }
+//!     [e[0], e[1], motion + e[2]]
+//! }).collect();
+//! let found = detect_static(&[&gyro], 200.0, None, &StaticOptions::default()).unwrap();
+//! assert_eq!(found.segments.len(), 2);
+//! assert!(found.segments[0].start == 0 && found.segments[0].end <= 2000);
+//! assert!(found.segments[1].start >= 4000 && found.segments[1].end == 6000);
+//! ```
+use crate::error::{Error, Result};
+
+/// Settings of the test.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticOptions {
+    /// Window length \[s\].
+    pub window_s: f64,
+    /// Largest ratio of a window's variance to the expected white-noise variance at rest.
+    pub variance_ratio: f64,
+    /// Shortest segment kept \[s\].
+    pub min_segment_s: f64,
+}
+
+impl Default for StaticOptions {
+    fn default() -> Self {
+        StaticOptions {
+            window_s: 1.0,
+            variance_ratio: 3.0,
+            min_segment_s: 2.0,
+        }
+    }
+}
+
+/// Samples `[start, end)` at rest.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct StaticSegment {
+    /// First sample.
+    pub start: usize,
+    /// One past the last sample.
+    pub end: usize,
+}
+
+impl StaticSegment {
+    /// Its length in samples.
+    pub fn len(&self) -> usize {
+        self.end - self.start
+    }
+
+    /// Whether it has no sample.
+    pub fn is_empty(&self) -> bool {
+        self.end == self.start
+    }
+}
+
+/// What the test found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StaticDetection {
+    /// The segments at rest, in time order.
+    pub segments: Vec<StaticSegment>,
+    /// Samples per window.
+    pub window: usize,
+    /// Windows tested.
+    pub windows: usize,
+    /// Windows at rest.
+    pub static_windows: usize,
+    /// The expected white-noise variance `s_c^2` of each channel (sensor `i`, axis `a` at
+    /// `3 i + a`), in the channel's unit squared.
+    pub noise_var: Vec<f64>,
+}
+
+impl StaticDetection {
+    /// The samples at rest.
+    pub fn static_samples(&self) -> usize {
+        self.segments.iter().map(StaticSegment::len).sum()
+    }
+}
+
+/// Segments `(start, end)` \[s\] as `start-end s`, comma separated.
+///
+/// # Examples
+/// ```
+/// assert_eq!(mimu::static_detect::describe_s(&[(0.0, 4.5), (10.0, 12.25)]), "0.00-4.50 s, 10.00-12.25 s");
+/// ```
+pub fn describe_s(segments: &[(f64, f64)]) -> String {
+    let s: Vec<String> = segments
+        .iter()
+        .map(|(a, b)| format!("{a:.2}-{b:.2} s"))
+        .collect();
+    s.join(", ")
+}
+
+/// Variance and lag-`lag` white-noise estimate of `y` (see the module documentation).
+fn window_stats(y: impl Iterator<Item = f64> + Clone, lag: usize) -> (f64, f64) {
+    let (mut n, mut sum) = (0usize, 0.0);
+    for v in y.clone() {
+        n += 1;
+        sum += v;
+    }
+    let mean = sum / n as f64;
+    let var = y.clone().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    let d2: f64 = y
+        .clone()
+        .zip(y.skip(lag))
+        .map(|(a, b)| (b - a).powi(2))
+        .sum();
+    (var, d2 / (2 * (n - lag)) as f64)
+}
+
+/// The smallest non-zero step between consecutive samples (the quantum of a quantised channel).
+fn smallest_step(y: impl Iterator<Item = f64>) -> f64 {
+    let mut prev = None;
+    let mut q = f64::INFINITY;
+    for v in y {
+        if let Some(p) = prev {
+            let d: f64 = v - p;
+            if d != 0.0 {
+                q = q.min(d.abs());
+            }
+        }
+        prev = Some(v);
+    }
+    if q.is_finite() { q } else { 0.0 }
+}
+
+/// Finds the segments at rest of the sensors `sensors` (each a series of `[x, y, z]`, all of
+/// one length, at `rate_hz`); `expected_var` gives each channel's white-noise variance
+/// (`3 i + a`), else it is measured. See the module documentation.
+pub fn detect_static(
+    sensors: &[&[[f64; 3]]],
+    rate_hz: f64,
+    expected_var: Option<&[f64]>,
+    options: &StaticOptions,
+) -> Result<StaticDetection> {
+    if !(rate_hz.is_finite() && rate_hz > 0.0) {
+        return Err(Error::invalid(format!(
+            "static detection: the rate {rate_hz} Hz is not positive"
+        )));
+    }
+    let window = (options.window_s * rate_hz).round() as usize;
+    let lag = ((0.02 * rate_hz).round() as usize).max(1);
+    if window < 4 * lag.max(2) {
+        return Err(Error::invalid(format!(
+            "static detection: a window of {} s is only {window} samples at {rate_hz} Hz",
+            options.window_s
+        )));
+    }
+    let n = sensors.first().map_or(0, |s| s.len());
+    if sensors.iter().any(|s| s.len() != n) {
+        return Err(Error::invalid(
+            "static detection: the sensors have different lengths".to_string(),
+        ));
+    }
+    let channels = 3 * sensors.len();
+    if let Some(e) = expected_var
+        && e.len() != channels
+    {
+        return Err(Error::invalid(format!(
+            "static detection: {} expected variances for {channels} channels",
+            e.len()
+        )));
+    }
+    let windows = n / window;
+    // (variance, white-noise estimate) per window and channel
+    let stats: Vec<Vec<(f64, f64)>> = (0..windows)
+        .map(|w| {
+            (0..channels)
+                .map(|c| {
+                    let s = &sensors[c / 3][w * window..(w + 1) * window];
+                    window_stats(s.iter().map(|r| r[c % 3]), lag)
+                })
+                .collect()
+        })
+        .collect();
+    let noise_var: Vec<f64> = (0..channels)
+        .map(|c| match expected_var {
+            Some(e) => e[c],
+            None => {
+                let mut d: Vec<f64> = stats.iter().map(|s| s[c].1).collect();
+                d.sort_by(f64::total_cmp);
+                let p20 = d.get(d.len() / 5).copied().unwrap_or(0.0);
+                let q = smallest_step(sensors[c / 3].iter().map(|r| r[c % 3]));
+                p20.max(q * q / 12.0)
+            }
+        })
+        .collect();
+    let at_rest: Vec<bool> = stats
+        .iter()
+        .map(|s| {
+            s.iter()
+                .zip(&noise_var)
+                .all(|((v, _), s2)| *v <= options.variance_ratio * s2)
+        })
+        .collect();
+    let segments = segments_of(&at_rest, window, n, options.min_segment_s * rate_hz);
+    Ok(StaticDetection {
+        segments,
+        window,
+        windows,
+        static_windows: at_rest.iter().filter(|r| **r).count(),
+        noise_var,
+    })
+}
+
+/// Runs of windows at rest as sample ranges: half a window off each end that borders motion,
+/// the last run reaching the last sample if its window is the last, at least `min_samples` long.
+fn segments_of(at_rest: &[bool], window: usize, n: usize, min_samples: f64) -> Vec<StaticSegment> {
+    let mut out = Vec::new();
+    let mut w = 0;
+    while w < at_rest.len() {
+        if !at_rest[w] {
+            w += 1;
+            continue;
+        }
+        let first = w;
+        while w < at_rest.len() && at_rest[w] {
+            w += 1;
+        }
+        let guard = window / 2;
+        let start = if first == 0 {
+            0
+        } else {
+            first * window + guard
+        };
+        let end = if w == at_rest.len() {
+            n
+        } else {
+            w * window - guard
+        };
+        if end > start && (end - start) as f64 >= min_samples {
+            out.push(StaticSegment { start, end });
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Seeded normal samples (Box-Muller on an LCG).
+    fn normal(state: &mut u64) -> f64 {
+        let mut u = || {
+            *state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((*state >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (a, b) = (u(), u());
+        (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+    }
+
+    fn noise(n: usize, sigma: f64, seed: u64) -> Vec<[f64; 3]> {
+        let mut s = seed;
+        (0..n)
+            .map(|_| [0; 3].map(|_| sigma * normal(&mut s)))
+            .collect()
+    }
+
+    #[test]
+    fn white_noise_is_at_rest_everywhere() {
+        let g = noise(200 * 120, 0.2, 1);
+        let d = detect_static(&[&g, &g], 200.0, None, &StaticOptions::default()).unwrap();
+        assert_eq!(d.windows, 120);
+        assert_eq!(d.static_windows, 120);
+        assert_eq!(
+            d.segments,
+            vec![StaticSegment {
+                start: 0,
+                end: 24000
+            }]
+        );
+        assert!(
+            (d.noise_var[0] / 0.04 - 1.0).abs() < 0.15,
+            "{:?}",
+            d.noise_var
+        );
+    }
+
+    #[test]
+    fn a_sine_over_the_whole_log_is_never_at_rest() {
+        let mut g = noise(200 * 60, 0.18, 2);
+        for (k, r) in g.iter_mut().enumerate() {
+            r[2] += 45.0 * (std::f64::consts::PI * k as f64 / 200.0).sin();
+        }
+        let d = detect_static(&[&g], 200.0, None, &StaticOptions::default()).unwrap();
+        assert_eq!(d.static_windows, 0);
+        assert!(d.segments.is_empty());
+    }
+
+    #[test]
+    fn a_given_noise_level_catches_vibration() {
+        // wide-band vibration 3x the sensor noise over the whole log looks like noise unless
+        // the expected noise is known
+        let g = noise(200 * 30, 0.6, 3);
+        let measured = detect_static(&[&g], 200.0, None, &StaticOptions::default()).unwrap();
+        assert_eq!(measured.static_windows, 30);
+        let given = [0.04; 3];
+        let d = detect_static(&[&g], 200.0, Some(&given), &StaticOptions::default()).unwrap();
+        assert_eq!(d.static_windows, 0);
+    }
+
+    #[test]
+    fn short_segments_are_dropped_and_edges_trimmed() {
+        let mut g = noise(200 * 20, 0.1, 4);
+        // moving in 5-6 s and 7-20 s: the rest between is 1 s, shorter than 2 s
+        for (k, r) in g.iter_mut().enumerate() {
+            let t = k as f64 / 200.0;
+            if (5.0..6.0).contains(&t) || t >= 7.0 {
+                r[0] += 10.0 * (std::f64::consts::TAU * t).sin();
+            }
+        }
+        let d = detect_static(&[&g], 200.0, None, &StaticOptions::default()).unwrap();
+        assert_eq!(d.segments, vec![StaticSegment { start: 0, end: 900 }]);
+    }
+
+    #[test]
+    fn bad_settings_are_errors() {
+        let g = noise(100, 0.1, 5);
+        let o = StaticOptions::default();
+        assert!(detect_static(&[&g], 0.0, None, &o).is_err());
+        assert!(detect_static(&[&g], 5.0, None, &o).is_err());
+        assert!(detect_static(&[&g, &g[..50]], 100.0, None, &o).is_err());
+        assert!(detect_static(&[&g], 100.0, Some(&[1.0]), &o).is_err());
+    }
+}
