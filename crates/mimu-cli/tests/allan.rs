@@ -96,14 +96,21 @@ fn json_shape_units_plot_and_kalibr() {
     let rrw = &ch["noise"]["rrw"];
     assert!(rrw["value"].is_null() && rrw["reason"].is_string(), "{rrw}");
     assert!(std::fs::read_to_string(&svg).unwrap().contains("<svg"));
-    // no RRW visible, so Kalibr's random walk cannot be written: an error, not a made-up number
+    // no RRW visible: Kalibr's random walk is the upper bound the curve sets, and says so
     let o = mimu(&[csv.to_str().unwrap(), "--kalibr", yaml.to_str().unwrap()]);
-    assert!(
-        !o.status.success() && stderr(&o).contains("no rate random walk visible"),
-        "{}",
-        stderr(&o)
-    );
-    assert!(!yaml.exists());
+    ok(&o);
+    let y = std::fs::read_to_string(&yaml).unwrap();
+    let line = y
+        .lines()
+        .find(|l| l.starts_with("gyroscope_random_walk:"))
+        .unwrap();
+    assert!(line.contains("an upper bound"), "{y}");
+    // white noise only: the bound is sqrt(3) N / tau at the longest tau (about 1/4 of 200 s),
+    // with its confidence margin: below N / 10 in rad/s^2/sqrt(Hz)
+    let k: f64 = line.split_whitespace().nth(1).unwrap().parse().unwrap();
+    let n_rad = want * std::f64::consts::PI / 180.0;
+    assert!(k > 0.0 && k < n_rad / 10.0, "{k} vs N {n_rad}");
+    std::fs::remove_file(&yaml).unwrap();
     let o = mimu(&[csv.to_str().unwrap(), "--plot", png.to_str().unwrap()]);
     ok(&o);
     assert_eq!(&std::fs::read(&png).unwrap()[1..4], b"PNG");

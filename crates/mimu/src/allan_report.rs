@@ -9,7 +9,7 @@ use mimu_allan::input::Channel;
 use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many_threads};
 use serde_json::{Value, json};
 
-use crate::error::{Error, Result, fail};
+use crate::error::{Error, Result};
 use crate::plot::allan::AllanSeries;
 
 /// Analyses `channels` (each with its unit resolved and its rate) with `options`; `data` says
@@ -374,82 +374,4 @@ pub fn table_text(results: &[ChannelResult], args: &Settings) -> String {
         s.push('\n');
     }
     s
-}
-
-/// A Kalibr `imu.yaml` from the gyro and accelerometer channels' fitted noise terms.
-pub fn kalibr_yaml(results: &[ChannelResult], rate_hz: f64, input: &Path) -> Result<String> {
-    let mut gyro: Vec<(String, f64, Option<f64>)> = Vec::new();
-    let mut acc: Vec<(String, f64, Option<f64>)> = Vec::new();
-    for r in results {
-        let Some(f) = &r.fit else { continue };
-        let (list, k) = match kind_of(&r.unit) {
-            Kind::Gyro(k) => (&mut gyro, k),
-            Kind::Accel(k) => (&mut acc, k),
-            Kind::Other => continue,
-        };
-        let Some(n) = f.arw.value else {
-            fail!(
-                "channel '{}': no angle/velocity random walk ({}), cannot write the Kalibr noise density; a Kalibr model needs a static log, and --columns leaves a channel out",
-                r.name,
-                f.arw.reason.as_deref().unwrap_or("the fit gives none")
-            );
-        };
-        list.push((r.name.clone(), n * k, f.rrw.value.map(|v| v * k)));
-    }
-    if gyro.is_empty() && acc.is_empty() {
-        fail!(
-            "--kalibr needs gyro (deg/s, rad/s) or accelerometer (m/s^2, g) channels from rate data with oadev"
-        );
-    }
-    let mut y = String::new();
-    let _ = writeln!(
-        y,
-        "# Kalibr IMU noise model, written by `mimu allan` from {}",
-        input.display()
-    );
-    let _ = writeln!(
-        y,
-        "# Continuous-time values (Kalibr's convention), the largest over the axes;"
-    );
-    let _ = writeln!(
-        y,
-        "# the discrete per-sample sigmas are density*sqrt(rate) and random_walk/sqrt(rate)."
-    );
-    let _ = writeln!(
-        y,
-        "# Kalibr recommends inflating these for real, non-static data."
-    );
-    for (kind, list, u_n, u_k) in [
-        ("gyroscope", &gyro, "rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)"),
-        ("accelerometer", &acc, "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"),
-    ] {
-        for (name, n, k) in list.iter() {
-            let _ = writeln!(
-                y,
-                "#   {name}: {kind}_noise_density {n:.6e} {u_n}, {kind}_random_walk {} {u_k}",
-                fmt_opt(*k)
-            );
-        }
-    }
-    for (kind, list, u_n, u_k) in [
-        ("gyroscope", &gyro, "rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)"),
-        ("accelerometer", &acc, "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"),
-    ] {
-        if list.is_empty() {
-            continue;
-        }
-        let n = list.iter().map(|e| e.1).fold(0.0, f64::max);
-        let _ = writeln!(y, "{kind}_noise_density: {n:.6e}  # {u_n}");
-        if list.iter().all(|e| e.2.is_some()) {
-            let k = list.iter().filter_map(|e| e.2).fold(0.0, f64::max);
-            let _ = writeln!(y, "{kind}_random_walk: {k:.6e}  # {u_k}");
-        } else {
-            fail!(
-                "no rate random walk visible in some {kind} channel (log too short?): cannot write {kind}_random_walk"
-            );
-        }
-    }
-    let _ = writeln!(y, "rostopic: /imu0");
-    let _ = writeln!(y, "update_rate: {rate_hz}  # Hz");
-    Ok(y)
 }

@@ -3,7 +3,8 @@
 //! - [`allan_channels`]: the channels `mimu allan` analyses, picked and with their units.
 //! - [`allan_input`]: any log as named channels for the Allan analysis (stamped streams sample by
 //!   sample, gaps found while reading, the rate from integer stamps).
-//! - [`allan_report`]: the analysis of named channels and its JSON, table, Kalibr yaml.
+//! - [`allan_report`]: the analysis of named channels and its JSON and table;
+//!   [`allan_kalibr`]: its Kalibr `imu.yaml` per IMU (or in the chain layout).
 //! - [`calib_check`]: a calibration checked against the log it is applied to (rate, unit).
 //! - [`calibrate`]: bias and noise terms per IMU and axis from a static log, rotations from a
 //!   Kalibr chain.
@@ -30,6 +31,7 @@
 //! deviations, eqs 23-26), [`io`] (every log format) and [`sim`] (the array simulator).
 pub mod allan_channels;
 pub mod allan_input;
+pub mod allan_kalibr;
 pub mod allan_report;
 pub mod calib_check;
 pub mod calibrate;

@@ -6,9 +6,8 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
-use mimu::allan_report::{
-    Settings, analyze, file_name, kalibr_yaml, oadev_series, table_text, to_json,
-};
+use mimu::allan_kalibr::{KalibrLayout, kalibr_files, write_all_or_none};
+use mimu::allan_report::{Settings, analyze, file_name, oadev_series, table_text, to_json};
 use mimu::plot::allan::plot_allan;
 use mimu_allan::{DataKind, Deviation, Options, TauGrid};
 
@@ -74,9 +73,23 @@ pub struct Args {
     /// Write the root Allan variance plot (OADEV of every channel), .svg or .png.
     #[arg(long, value_name = "PATH")]
     pub plot: Option<PathBuf>,
-    /// Write a Kalibr imu.yaml (noise densities and random walks in Kalibr's units).
+    /// Write a Kalibr imu.yaml (noise densities and random walks in Kalibr's units): PATH
+    /// for a log of one IMU, one `STEM-IMU.EXT` beside PATH per IMU for several (see
+    /// --kalibr-layout). All are written or none.
     #[arg(long, value_name = "PATH")]
     pub kalibr: Option<PathBuf>,
+    /// `files`: one imu.yaml per IMU; `chain`: one file in Kalibr's chain layout (imu0:,
+    /// imu1:, ...).
+    #[arg(long, value_parser = parse_layout, default_value = "files", requires = "kalibr")]
+    pub kalibr_layout: KalibrLayout,
+}
+
+fn parse_layout(s: &str) -> Result<KalibrLayout, String> {
+    match s {
+        "files" => Ok(KalibrLayout::Files),
+        "chain" => Ok(KalibrLayout::Chain),
+        other => Err(format!("`{other}` is not files or chain")),
+    }
 }
 
 /// The deviations asked for, in order.
@@ -201,8 +214,23 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         plot_allan(path, &title, args.ci, &series)?;
     }
     if let Some(path) = &args.kalibr {
-        let text = kalibr_yaml(&results, loaded.first_rate_hz, &args.input)?;
-        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+        let files = kalibr_files(
+            &results,
+            loaded.first_rate_hz,
+            &args.input,
+            path,
+            args.kalibr_layout,
+        )?;
+        let mut named: Vec<Named> = [some("--json", &args.json), some("--plot", &args.plot)]
+            .into_iter()
+            .flatten()
+            .collect();
+        named.extend(files.iter().map(|(p, _)| Named::new("--kalibr", p)));
+        check_outputs(&[Named::new("INPUT", &args.input)], &named)?;
+        write_all_or_none(&files)?;
+        for (p, _) in &files {
+            eprintln!("wrote Kalibr noise model {}", p.display());
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
