@@ -18,7 +18,7 @@ fn calibrates_the_static_poses_and_integrates_the_turns_to_about_minus_360_deg()
     let o = mimu(&[
         "calibrate",
         log.to_str().unwrap(),
-        "--rate-hz",
+        "--rate",
         "102.4",
         "--sections",
         list.to_str().unwrap(),
@@ -127,5 +127,5 @@ fn a_log_indexed_by_sample_needs_the_rate() {
     let log = dir.join("example_ferraris_session.csv");
     let o = mimu(&["calibrate", log.to_str().unwrap(), "-o", "/dev/null"]);
     assert_eq!(o.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--rate-hz"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("(--rate)"));
 }

@@ -258,9 +258,11 @@ fn fuse_runs_the_kalman_method_and_the_shifted_ufir() {
         &["--order", "2", "--shift", "-15", "-o", sm.to_str().unwrap()],
     ));
     let rows = read(&sm);
-    // time stamps are those of the estimated instant, 15 samples back
+    // time stamps are those of the estimated instant, 15 samples back: the first 15 frames
+    // estimate times before the log and give no row, so row k estimates frame k
+    assert_eq!(rows.len(), 2000 - 15);
     assert!(
-        (rows[100][0] - (100.0 - 15.0) / 200.0).abs() < 1e-9,
+        (rows[100][0] - 100.0 / 200.0).abs() < 1e-9,
         "{}",
         rows[100][0]
     );

@@ -315,7 +315,7 @@ impl ArrayCsvReader {
                 ),
                 None => {
                     return Err(bad(Reason::Invalid(
-                        "a log indexed by sample number needs the sample rate (--rate-hz)".into(),
+                        "a log indexed by sample number needs the sample rate (--rate)".into(),
                     )));
                 }
             }
@@ -324,7 +324,7 @@ impl ArrayCsvReader {
                 Some(r) => format!("row number at {r} Hz (no time column)"),
                 None => {
                     return Err(bad(Reason::Invalid(
-                        "no time column (t, time, timestamp, ...) and no sample counter: give the rate (--rate-hz)"
+                        "no time column (t, time, timestamp, ...) and no sample counter: give the rate (--rate)"
                             .into(),
                     )));
                 }

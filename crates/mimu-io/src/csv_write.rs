@@ -47,9 +47,12 @@ impl CsvWriter {
         self.put(b"\n")
     }
 
-    /// Writes one row: the stamp as exact decimal seconds, then the numbers.
+    /// Writes one row: the stamp as exact decimal seconds with 9 decimals (every row as wide,
+    /// `0.065000000`, never `0.06999999999999999`), then the numbers.
     pub fn stamped_row(&mut self, t_ns: i64, values: &[f64]) -> Result<()> {
-        let t = crate::table::time::format_ns_as_s(t_ns);
+        let a = t_ns.unsigned_abs();
+        let sign = if t_ns < 0 { "-" } else { "" };
+        let t = format!("{sign}{}.{:09}", a / 1_000_000_000, a % 1_000_000_000);
         self.put(t.as_bytes())?;
         for v in values {
             self.put(b",")?;

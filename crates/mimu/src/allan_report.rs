@@ -54,7 +54,7 @@ pub fn analyze_threads(
         let units = TermUnits::for_rate_unit(&unit);
         let (fit, slope) = match analysis.curve(Deviation::Oadev) {
             Some(c) if data == DataKind::Rate => (
-                Some(fit::weighted_fit(&c.points, options.confidence, &units)),
+                Some(noise_fit(&c.points, options.confidence, &units)),
                 Some(fit::slope_lines(&c.points, &units)),
             ),
             _ => (None, None),
@@ -69,6 +69,53 @@ pub fn analyze_threads(
         });
     }
     Ok(results)
+}
+
+/// The fewest taus on an OADEV curve for the weighted fit of the five-term model (one per term:
+/// with fewer the fit has more unknowns than points, and its intervals say nothing).
+pub const MIN_FIT_TAUS: usize = 5;
+
+/// mimu-allan's weighted fit of the IEEE 952 terms to an OADEV curve, or, on a curve of fewer
+/// than [`MIN_FIT_TAUS`] taus (a log of a few tens of samples), every term absent with that
+/// reason: the deviations stand, the terms are not made up.
+///
+/// # Examples
+/// ```
+/// use mimu_allan::{analysis::Point, fit::TermUnits, noise_id::NoiseIdMethod};
+/// let pts: Vec<Point> = [0.1, 0.2, 0.4].iter().map(|&t: &f64| Point {
+///     m: (t * 10.0) as u64, tau_s: t, dev: 0.01 / t.sqrt(), n: 5, ci_low: 0.005 / t.sqrt(),
+///     ci_high: 0.02 / t.sqrt(), alpha: 0, edf: 3.0, noise_id: NoiseIdMethod::Lag1Acf }).collect();
+/// let f = mimu::allan_report::noise_fit(&pts, 0.683, &TermUnits::for_rate_unit("deg/s"));
+/// assert!(f.arw.value.is_none() && f.arw.reason.unwrap().contains("3 taus"));
+/// ```
+pub fn noise_fit(
+    points: &[mimu_allan::analysis::Point],
+    confidence: f64,
+    units: &TermUnits,
+) -> NoiseTerms {
+    if points.len() >= MIN_FIT_TAUS {
+        return fit::weighted_fit(points, confidence, units);
+    }
+    let why = format!(
+        "the curve has {} taus, too few for the five-term fit (at least {MIN_FIT_TAUS}): the log is too short for this term",
+        points.len()
+    );
+    let term = |unit: &str| Term {
+        value: None,
+        unit: unit.to_string(),
+        ci_low: None,
+        ci_high: None,
+        tau_s: None,
+        reason: Some(why.clone()),
+    };
+    NoiseTerms {
+        method: "weighted_fit",
+        arw: term(&units.arw),
+        bias_instability: term(&units.bias_instability),
+        rrw: term(&units.rrw),
+        quantization: term(&units.quantization),
+        rate_ramp: term(&units.rate_ramp),
+    }
 }
 
 /// The OADEV series of the results, for [`crate::plot::allan::plot_allan`].
@@ -89,6 +136,11 @@ pub fn oadev_series(results: &[ChannelResult]) -> Vec<AllanSeries> {
                 arw: r.fit.as_ref().and_then(|f| term(&f.arw)),
                 rrw: r.fit.as_ref().and_then(|f| term(&f.rrw)),
                 bias: r.fit.as_ref().and_then(|f| term(&f.bias_instability)),
+                // the fit is given every point of the curve
+                fit_taus_s: r.fit.as_ref().and_then(|_| {
+                    let t = c.points.iter().map(|p| p.tau_s);
+                    Some((t.clone().reduce(f64::min)?, t.reduce(f64::max)?))
+                }),
             })
         })
         .collect()

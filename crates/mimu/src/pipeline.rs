@@ -117,6 +117,8 @@ pub struct Pipeline {
     kalman: Option<Kalman>,
     fault: Option<FaultStage>,
     t_shift_ns: i64,
+    /// The first frame's stamp: no row estimates a time before it.
+    first_ns: Option<i64>,
     valid: Vec<[bool; 3]>,
     body: Vec<[f64; 3]>,
 }
@@ -194,15 +196,18 @@ impl Pipeline {
             kalman,
             fault,
             t_shift_ns,
+            first_ns: None,
             valid: vec![[true; 3]; n],
             body: vec![[0.0; 3]; n],
         })
     }
 
     /// One frame in, the fused body rate (log unit) and the time it estimates out; `None` when
-    /// the frame has no usable IMU. Until its horizon is full, the UFIR estimates from the
+    /// the frame has no usable IMU, or (smoothing UFIR, p < 0) while the time it estimates is
+    /// before the log's first frame. Until its horizon is full, the UFIR estimates from the
     /// samples it has (growing memory, `mimu_core::ufir`).
     pub fn step(&mut self, frame: &Frame) -> Result<Option<(i64, [f64; 3])>> {
+        let first_ns = *self.first_ns.get_or_insert(frame.t_ns);
         let n = self.sensors.len();
         for i in 0..n {
             self.valid[i] = [frame.valid[i]; 3];
@@ -239,7 +244,9 @@ impl Pipeline {
                 frame.valid.iter().any(|&v| v).then_some(r)
             }
         };
-        Ok(rate.map(|r| (frame.t_ns + self.t_shift_ns, r)))
+        Ok(rate
+            .map(|r| (frame.t_ns + self.t_shift_ns, r))
+            .filter(|(t_ns, _)| *t_ns >= first_ns))
     }
 
     /// Runs every frame of `reader` through [`Pipeline::step`] and collects the rows (and the
@@ -403,10 +410,11 @@ mod tests {
                 outputs.push((k, o));
             }
         }
-        // growing memory until the horizon of 8 frames is full: an output from the first frame
-        assert_eq!(outputs.len(), 20);
+        // growing memory until the horizon of 8 frames is full; p = -4: each output estimates
+        // the rate 4 samples (20 ms) earlier, so the first 4 frames give none (before the log)
+        assert_eq!(outputs.len(), 16);
+        assert_eq!(outputs[0].1.0, 0);
         for (k, (t_ns, r)) in outputs {
-            // p = -4: each output estimates the rate 4 samples (20 ms) earlier
             assert_eq!(t_ns, k * 5_000_000 - 20_000_000);
             assert!(
                 (r[0] - 5.0).abs() < 1e-9 && (r[1] + 1.0).abs() < 1e-9,
@@ -423,11 +431,16 @@ mod tests {
         // 201 Hz is within 1 % of the calibration's 200 Hz: the shift is 4 samples at 201 Hz
         cfg.log_rate_hz = Some(201.0);
         let mut p = Pipeline::new(&calibration(false), 2, GyroUnit::DegPerS, &cfg).unwrap();
-        let (t_ns, _) = p
-            .step(&frame([1.0; 3], [1.0; 3], [true, true]))
-            .unwrap()
-            .unwrap();
-        assert_eq!(t_ns, -(4e9_f64 / 201.0).round() as i64);
+        // the first frame's estimate is for a time before the log: no row
+        assert!(
+            p.step(&frame([1.0; 3], [1.0; 3], [true, true]))
+                .unwrap()
+                .is_none()
+        );
+        let mut later = frame([1.0; 3], [1.0; 3], [true, true]);
+        later.t_ns = 1_000_000_000;
+        let (t_ns, _) = p.step(&later).unwrap().unwrap();
+        assert_eq!(t_ns, 1_000_000_000 - (4e9_f64 / 201.0).round() as i64);
         cfg.log_rate_hz = Some(100.0);
         let e = Pipeline::new(&calibration(false), 2, GyroUnit::DegPerS, &cfg)
             .err()

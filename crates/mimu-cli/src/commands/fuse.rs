@@ -131,7 +131,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     eprintln!(
         "fused {frames} frames of {} IMUs with {}: {rows} rows [{unit}, body frame] to {}; \
-         {} frames without a valid IMU left out; {:.3} s",
+         {} frames without a row (no valid IMU, or a smoothed time before the log's first \
+         stamp); {:.3} s",
         meta.imu_count,
         pipeline.describe(),
         args.output.display(),

@@ -23,8 +23,8 @@ pub struct LogArgs {
     #[arg(long, value_parser = parse_unit)]
     pub gyro_unit: Option<GyroUnit>,
     /// Sample rate, Hz: needed for logs indexed by sample number; the grid rate of per-IMU logs
-    /// (default: measured).
-    #[arg(long)]
+    /// (default: measured). `--rate` as in every command (`--rate-hz` is an alias).
+    #[arg(long = "rate", visible_alias = "rate-hz")]
     pub rate_hz: Option<f64>,
     /// Largest gap between two samples of one IMU that is interpolated across on the grid, ms
     /// (default 2.5 grid periods); beyond it the IMU is invalid there, never invented.
@@ -37,7 +37,7 @@ pub struct LogArgs {
     pub time_unit: Option<mimu_io::table::units::TimeUnit>,
     /// IMUs whose stamps agree within this many ms (default: 5 % of the median sample interval)
     /// share stamps: their frames are taken as they are, every message kept, no interpolation.
-    /// Otherwise (or with --rate-hz / --max-gap-ms) they are put on a common time grid.
+    /// Otherwise (or with --rate / --max-gap-ms) they are put on a common time grid.
     #[arg(long, value_name = "MS")]
     pub sync_tolerance_ms: Option<f64>,
     /// The IMU topics of a ROS log (MCAP, ROS 2 or ROS 1 bag) to read, one IMU each, in this
@@ -83,7 +83,7 @@ impl LogArgs {
         if let Some(r) = self.rate_hz
             && !(r.is_finite() && r > 0.0)
         {
-            bail!("--rate-hz {r} Hz must be positive");
+            bail!("--rate {r} Hz must be positive");
         }
         if let Some(g) = self.max_gap_ms
             && !(g.is_finite() && g > 0.0)

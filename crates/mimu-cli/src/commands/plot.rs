@@ -27,8 +27,9 @@ pub struct Args {
     /// Axis to draw: x, y or z.
     #[arg(long, default_value = "z")]
     pub axis: String,
-    /// Zoom window START:LENGTH in s after the first sample (default: 2 s in the middle).
-    #[arg(long)]
+    /// Zoom window START:LENGTH in s after the first sample (default: 2 s in the middle); a
+    /// negative START is taken as a value (and must still overlap the log).
+    #[arg(long, allow_hyphen_values = true)]
     pub zoom: Option<String>,
     /// Output figure, `.svg` or `.png`.
     #[arg(short = 'o', long)]
@@ -81,6 +82,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             (0.5 * (span - len), 0.5 * (span + len))
         }
     };
+    mimu::plot::timeseries::check_zoom(zoom, span)?;
     let sensors: Option<Vec<SensorCalib<f64>>> = match &args.calib {
         Some(path) => {
             let c = Calibration::read(path)?;
@@ -95,7 +97,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         .imu_names
         .iter()
         .enumerate()
-        .map(|(i, n)| format!("imu{i} {n}"))
+        .map(|(i, n)| {
+            if n.is_empty() || *n == format!("imu{i}") {
+                format!("imu{i}")
+            } else {
+                n.clone()
+            }
+        })
         .collect();
     let mut ts = TimeSeries::new(labels, args.fused.is_some(), 0.0, span, zoom);
     // Pass 2: the values.

@@ -11,8 +11,7 @@ use plotters::prelude::*;
 use crate::error::{Error, Result};
 
 use super::{
-    Axes, Figure, color, err, legend, lin_range, linear_chart, log_range, loglog_chart, render,
-    swatch,
+    Axes, Figure, color, err, key_panel, lin_range, linear_chart, log_range, loglog_chart, render,
 };
 
 /// What the figure shows.
@@ -33,11 +32,16 @@ pub struct HorizonFigure {
 
 /// Writes the figure (SVG or PNG by extension).
 pub fn write(path: &Path, fig: &HorizonFigure) -> Result<()> {
-    render(path, (1400, 560), fig)
+    render(path, (1400, 700), fig)
 }
 
 impl HorizonFigure {
-    fn sine_panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>, f: f64) -> Result<()> {
+    fn sine_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        key: &DrawingArea<DB, Shift>,
+        f: f64,
+    ) -> Result<()> {
         let fs = self.rate_hz;
         let t_end = 2.0 / f;
         let k_end = (t_end * fs).ceil() as usize;
@@ -94,23 +98,27 @@ impl HorizonFigure {
             (0.0, t_end),
             y,
         )?;
+        // the input wide and light underneath, so an output on top of it stays visible
+        let grey = RGBColor(150, 150, 150);
         chart
-            .draw_series(LineSeries::new(input, BLACK.stroke_width(2)))
-            .map_err(err)?
-            .label("input")
-            .legend(swatch(BLACK.stroke_width(2)));
+            .draw_series(LineSeries::new(input, grey.stroke_width(5)))
+            .map_err(err)?;
+        let mut entries = vec![("input".to_string(), grey, false)];
         for (k, (label, pts)) in outputs.into_iter().enumerate() {
             let c = color(k);
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                .map_err(err)?
-                .label(label)
-                .legend(swatch(c.stroke_width(2)));
+                .map_err(err)?;
+            entries.push((label, c, false));
         }
-        legend(&mut chart, SeriesLabelPosition::LowerLeft)
+        key_panel(key, &entries)
     }
 
-    fn budget_panel<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+    fn budget_panel<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        key: &DrawingArea<DB, Shift>,
+    ) -> Result<()> {
         let n0 = self.candidates.first().map_or(1, |c| c.horizon) as f64;
         let n1 = self.candidates.last().map_or(2, |c| c.horizon) as f64;
         let series: [(&str, Vec<(f64, f64)>); 3] = [
@@ -148,44 +156,67 @@ impl HorizonFigure {
                 x_desc: "horizon N [samples]",
                 y_desc: "error [deg/s RMS]",
             },
-            (n0, n1),
+            // padded, so a rule's line at the shortest or longest N stays visible
+            (n0 / 1.2, n1 * 1.2),
             y,
         )?;
+        let mut entries = Vec::new();
+        // tracking wide underneath, the total dashed on top: both visible where they agree
         for (k, (label, pts)) in series.into_iter().enumerate() {
             if pts.is_empty() {
                 continue;
             }
             let c = color(k);
-            chart
-                .draw_series(LineSeries::new(pts, c.stroke_width(2)))
-                .map_err(err)?
-                .label(label)
-                .legend(swatch(c.stroke_width(2)));
+            if k == 2 {
+                chart
+                    .draw_series(DashedLineSeries::new(pts, 9, 6, c.stroke_width(2)))
+                    .map_err(err)?;
+            } else {
+                chart
+                    .draw_series(LineSeries::new(
+                        pts,
+                        c.stroke_width(if k == 0 { 5 } else { 2 }),
+                    ))
+                    .map_err(err)?;
+            }
+            entries.push((label.to_string(), c, k == 2));
         }
+        let font = ("sans-serif", 14).into_font();
         for (k, (name, n)) in self.chosen.iter().enumerate() {
             if let Some(n) = n {
                 let c = color(k + 4);
                 let x = *n as f64;
                 chart
-                    .draw_series(LineSeries::new([(x, y.0), (x, y.1)], c.stroke_width(1)))
-                    .map_err(err)?
-                    .label(format!("{name}: N = {n}"))
-                    .legend(swatch(c.stroke_width(1)));
+                    .draw_series(LineSeries::new([(x, y.0), (x, y.1)], c.stroke_width(2)))
+                    .map_err(err)?;
+                // its name at the top of the line, one row per rule so they never overlap
+                let at = y.1 / 10f64.powf(0.06 * (1.0 + k as f64) * (y.1 / y.0).log10());
+                chart
+                    .draw_series(std::iter::once(Text::new(
+                        format!(" {name}: N = {n}"),
+                        (x, at),
+                        font.clone().color(&c),
+                    )))
+                    .map_err(err)?;
+                entries.push((format!("{name}: N = {n}"), c, false));
             }
         }
-        legend(&mut chart, SeriesLabelPosition::UpperRight)
+        key_panel(key, &entries)
     }
 }
 
 impl Figure for HorizonFigure {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
+        let (plots, keys) = area.split_vertically(area.dim_in_pixel().1 as i32 - 130);
         match self.freq_hz {
             Some(f) => {
-                let (l, r) = area.split_horizontally(area.dim_in_pixel().0 / 2);
-                self.sine_panel(&l, f)?;
-                self.budget_panel(&r)
+                let half = area.dim_in_pixel().0 as i32 / 2;
+                let (l, r) = plots.split_horizontally(half);
+                let (kl, kr) = keys.split_horizontally(half);
+                self.sine_panel(&l, &kl, f)?;
+                self.budget_panel(&r, &kr)
             }
-            None => self.budget_panel(area),
+            None => self.budget_panel(&plots, &keys),
         }
     }
 }

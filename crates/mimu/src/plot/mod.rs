@@ -68,6 +68,15 @@ pub fn err<E: std::fmt::Debug>(e: E) -> Error {
 /// Renders `fig` to `path` at `size` pixels, SVG or PNG by extension.
 pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<()> {
     register_fonts();
+    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        fail!(
+            "{}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
     match Format::of(path)? {
         Format::Svg => {
             let root = SVGBackend::new(path, size).into_drawing_area();
@@ -85,21 +94,33 @@ pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<()> {
     }
 }
 
-/// Ten distinguishable colours (Tableau 10), cycled by index.
+/// Twelve colours told apart with the common colour-vision deficiencies (Paul Tol's "muted"
+/// scheme and three of Okabe and Ito's), cycled by index; past twelve, [`dashed`] tells the
+/// repeated colours apart.
+pub const PALETTE: [RGBColor; 12] = [
+    RGBColor(0, 114, 178),   // blue (Okabe-Ito)
+    RGBColor(213, 94, 0),    // vermillion (Okabe-Ito)
+    RGBColor(17, 119, 51),   // green
+    RGBColor(204, 102, 119), // rose
+    RGBColor(51, 34, 136),   // indigo
+    RGBColor(230, 159, 0),   // orange (Okabe-Ito)
+    RGBColor(68, 170, 153),  // teal
+    RGBColor(136, 34, 85),   // wine
+    RGBColor(153, 153, 51),  // olive
+    RGBColor(136, 204, 238), // cyan
+    RGBColor(170, 68, 153),  // purple
+    RGBColor(90, 90, 90),    // dark grey
+];
+
+/// The colour of series `k` ([`PALETTE`], cycled).
 pub fn color(k: usize) -> RGBColor {
-    const P: [RGBColor; 10] = [
-        RGBColor(31, 119, 180),
-        RGBColor(214, 39, 40),
-        RGBColor(44, 160, 44),
-        RGBColor(148, 103, 189),
-        RGBColor(255, 127, 14),
-        RGBColor(140, 86, 75),
-        RGBColor(227, 119, 194),
-        RGBColor(127, 127, 127),
-        RGBColor(188, 189, 34),
-        RGBColor(23, 190, 207),
-    ];
-    P[k % P.len()]
+    PALETTE[k % PALETTE.len()]
+}
+
+/// Whether series `k` is drawn dashed: the second round of the palette (series 12 to 23, and
+/// every other round after), so no two series share colour and style below 24.
+pub fn dashed(k: usize) -> bool {
+    (k / PALETTE.len()) % 2 == 1
 }
 
 /// Decade-rounded range of the positive finite values (for log axes); `(1e-3, 1)` if none.
@@ -142,6 +163,32 @@ pub fn lin_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Decimals for the ticks of a linear axis over `range` (about ten ticks).
+fn decimals_for(range: (f64, f64)) -> usize {
+    let step = ((range.1 - range.0) / 10.0).abs();
+    if !(step.is_finite() && step > 0.0) {
+        return 2;
+    }
+    (-(step.log10().floor())).clamp(0.0, 9.0) as usize
+}
+
+/// A tick of a linear axis with `decimals` decimals, never `-0` (`-0.0001` at 2 decimals is `0`).
+///
+/// # Examples
+/// ```
+/// use mimu::plot::lin_tick;
+/// assert_eq!(lin_tick(-0.0001, 2), "0.00");
+/// assert_eq!(lin_tick(-0.0, 1), "0.0");
+/// assert_eq!(lin_tick(-0.25, 2), "-0.25");
+/// ```
+pub fn lin_tick(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    match s.strip_prefix('-') {
+        Some(rest) if rest.chars().all(|c| c == '0' || c == '.') => rest.to_string(),
+        _ => s,
+    }
+}
+
 /// A chart with log-log axes.
 pub type LogLogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
 /// A chart with linear axes.
@@ -157,11 +204,33 @@ pub struct Axes<'a> {
     pub y_desc: &'a str,
 }
 
-/// Formats a tick value on a log axis as `1e-3`, `1`, `10`, `1e4`.
+/// Formats a tick value on a log axis as `1e-3`, `1`, `10`, `1e4`; between decades `50`,
+/// `0.2`, `0.025`, `2e-3`.
+///
+/// # Examples
+/// ```
+/// use mimu::plot::log_tick;
+/// assert_eq!(log_tick(1e-3), "1e-3");
+/// assert_eq!(log_tick(50.0), "50");
+/// assert_eq!(log_tick(0.2), "0.2");
+/// assert_eq!(log_tick(0.025), "0.025");
+/// assert_eq!(log_tick(2e-3), "2e-3");
+/// ```
 pub fn log_tick(v: f64) -> String {
     let e = v.log10();
     if (e - e.round()).abs() > 1e-6 {
-        return format!("{v:.1e}");
+        // between decades: two significant digits, plain where short (`50`, `0.2`, `2e-3`)
+        let k = e.floor() as i32;
+        let m = (v / 10f64.powi(k) * 10.0).round() / 10.0;
+        if !(-2..=3).contains(&k) {
+            return format!("{m}e{k}");
+        }
+        let text = format!("{:.*}", (1 - k).max(0) as usize, m * 10f64.powi(k));
+        return if text.contains('.') {
+            text.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            text
+        };
     }
     match e.round() as i32 {
         0 => "1".into(),
@@ -236,7 +305,12 @@ pub fn linear_chart<'a, DB: DrawingBackend>(
     let mut chart = chart_builder(area, axes)
         .build_cartesian_2d(x.0..x.1, y.0..y.1)
         .map_err(err)?;
-    draw_mesh(&mut chart.configure_mesh(), axes)?;
+    let (dx, dy) = (decimals_for(x), decimals_for(y));
+    let fx = move |v: &f64| lin_tick(*v, dx);
+    let fy = move |v: &f64| lin_tick(*v, dy);
+    let mut mesh = chart.configure_mesh();
+    mesh.x_label_formatter(&fx).y_label_formatter(&fy);
+    draw_mesh(&mut mesh, axes)?;
     Ok(chart)
 }
 
@@ -262,4 +336,55 @@ where
         .position(pos)
         .draw()
         .map_err(err)
+}
+
+/// A legend in an area of its own beside or below the chart (never over the data): a swatch
+/// (solid, or dashed when the entry says so) and the text of each entry, long texts wrapped.
+pub fn key_panel<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    entries: &[(String, RGBColor, bool)],
+) -> Result<()> {
+    let font = ("sans-serif", 13).into_font();
+    let width = (area.dim_in_pixel().0.saturating_sub(48) / 7).max(20) as usize;
+    // beside a chart: from the height of its plotting area; below one: from the top
+    let mut y = if area.dim_in_pixel().1 > 300 { 64 } else { 8 };
+    for (text, c, dash) in entries {
+        let style = c.stroke_width(3);
+        if *dash {
+            for j in 0..3 {
+                area.draw(&PathElement::new(
+                    vec![(8 + 9 * j, y + 7), (14 + 9 * j, y + 7)],
+                    style,
+                ))
+                .map_err(err)?;
+            }
+        } else {
+            area.draw(&PathElement::new(vec![(8, y + 7), (32, y + 7)], style))
+                .map_err(err)?;
+        }
+        for line in wrap(text, width) {
+            area.draw(&Text::new(line, (40, y), font.clone()))
+                .map_err(err)?;
+            y += 17;
+        }
+        y += 3;
+    }
+    Ok(())
+}
+
+/// `text` cut into lines of at most `width` characters at spaces.
+fn wrap(text: &str, width: usize) -> Vec<String> {
+    let mut lines = vec![String::new()];
+    for word in text.split(' ') {
+        let last = lines.last_mut().expect("one line");
+        if !last.is_empty() && last.len() + 1 + word.len() > width {
+            lines.push(word.to_string());
+        } else {
+            if !last.is_empty() {
+                last.push(' ');
+            }
+            last.push_str(word);
+        }
+    }
+    lines
 }

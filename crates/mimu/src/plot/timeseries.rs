@@ -19,6 +19,28 @@ pub const BUCKETS: usize = 1400;
 /// Most raw points kept per line in the zoom.
 pub const ZOOM_MAX: usize = 20_000;
 
+/// An error unless the zoom window `[start, end]` \[s from the first frame\] overlaps the
+/// log's `[0, span_s]`.
+///
+/// # Examples
+/// ```
+/// use mimu::plot::timeseries::check_zoom;
+/// assert!(check_zoom((1.0, 3.0), 10.0).is_ok());
+/// assert!(check_zoom((9.0, 12.0), 10.0).is_ok());
+/// assert!(check_zoom((12.0, 14.0), 10.0).is_err());
+/// assert!(check_zoom((-5.0, -1.0), 10.0).is_err());
+/// ```
+pub fn check_zoom(zoom: (f64, f64), span_s: f64) -> Result<()> {
+    if zoom.0 >= span_s || zoom.1 <= 0.0 {
+        fail!(
+            "--zoom {} s to {} s is outside the log (0 s to {span_s:.3} s from its first frame)",
+            zoom.0,
+            zoom.1
+        );
+    }
+    Ok(())
+}
+
 /// One bucket of a line: min, max and mean of the samples in it.
 #[derive(Clone, Copy, Debug)]
 struct Bucket {
@@ -97,6 +119,10 @@ impl TimeSeries {
         if !v.is_finite() || t < t0 || t > t1 {
             return;
         }
+        if !(t >= t0 - 1e-9 && t <= t1 + 1e-9) {
+            // outside the log's span: never clamped into its first or last bucket
+            return;
+        }
         let k = (((t - t0) / (t1 - t0)) * BUCKETS as f64) as usize;
         let b = &mut line.buckets[k.min(BUCKETS - 1)];
         b.min = b.min.min(v);
@@ -108,7 +134,7 @@ impl TimeSeries {
         }
     }
 
-    /// Adds sample `v` of sensor `i` at relative time `t_s`.
+    /// Adds sample `v` of sensor `i` at relative time `t_s` (a time outside the span is left out).
     pub fn push_sensor(&mut self, i: usize, t_s: f64, v: f64) {
         let (t0, t1, zoom) = (self.t0, self.t1, self.zoom);
         if let Some(line) = self.sensors.get_mut(i) {
@@ -147,12 +173,27 @@ impl TimeSeries {
         if matches!(table.time_source(), TimeSource::None) {
             fail!("{}: a fused CSV needs a time column", path.display());
         }
+        let (mut inside, mut first, mut last) = (0u64, f64::INFINITY, f64::NEG_INFINITY);
         while table.next_row()? {
             let t_ns = table.t_ns()?.unwrap_or(0);
-            self.push_fused((t_ns - t0_ns) as f64 * 1e-9, table.required(col)?);
+            let t = (t_ns - t0_ns) as f64 * 1e-9;
+            (first, last) = (first.min(t), last.max(t));
+            if t >= self.t0 - 1e-9 && t <= self.t1 + 1e-9 {
+                inside += 1;
+            }
+            self.push_fused(t, table.required(col)?);
         }
         if table.rows() == 0 {
             return Err(table.error(Reason::NoData).into());
+        }
+        if inside == 0 {
+            fail!(
+                "{}: its stamps ({first:.3} s to {last:.3} s from the log's first frame) do not \
+                 overlap the log ({:.3} s to {:.3} s): is it the fused output of another log?",
+                path.display(),
+                self.t0,
+                self.t1
+            );
         }
         Ok(())
     }
@@ -208,7 +249,10 @@ impl Figure for TimeSeriesFigure<'_> {
                 });
             chart.draw_series(bars).map_err(err)?;
             chart
-                .draw_series(LineSeries::new(line.means(ts.t0, ts.t1), c.mix(0.8)))
+                .draw_series(LineSeries::new(
+                    line.means(ts.t0, ts.t1),
+                    c.mix(0.6).stroke_width(1),
+                ))
                 .map_err(err)?
                 .label(line.label.clone())
                 .legend(swatch(c.stroke_width(3)));
@@ -252,10 +296,13 @@ impl Figure for TimeSeriesFigure<'_> {
         )?;
         for (k, line) in ts.sensors.iter().enumerate() {
             let c = color(k + 1);
-            zoom.draw_series(LineSeries::new(line.zoom.iter().copied(), c.mix(0.8)))
-                .map_err(err)?
-                .label(line.label.clone())
-                .legend(swatch(c.stroke_width(3)));
+            zoom.draw_series(LineSeries::new(
+                line.zoom.iter().copied(),
+                c.mix(0.6).stroke_width(1),
+            ))
+            .map_err(err)?
+            .label(line.label.clone())
+            .legend(swatch(c.stroke_width(3)));
         }
         if let Some(f) = &ts.fused {
             zoom.draw_series(LineSeries::new(

@@ -172,6 +172,7 @@ pub fn run(plan: &Plan, out: &Path, mut step: impl FnMut(&str)) -> Result<Vec<(S
             arw: r.arw_slope.map(|v| (v, "deg/sqrt(s)".to_string())),
             rrw: r.rrw_slope.map(|v| (v, "deg/s/sqrt(s)".to_string())),
             bias: None,
+            fit_taus_s: None,
         })
         .collect();
     crate::plot::allan::plot_allan(
