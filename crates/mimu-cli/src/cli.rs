@@ -1,5 +1,5 @@
 //! Command-line arguments. Each subcommand's arguments live beside its command in `commands/`.
-use clap::{Parser, Subcommand};
+use clap::{CommandFactory, FromArgMatches, Parser, Subcommand};
 
 use crate::commands;
 
@@ -43,4 +43,12 @@ pub enum Command {
     Plot(commands::plot::Args),
     /// Records the board's live stream (serial device, tcp:HOST:PORT or - for stdin) as a log.
     Record(commands::record::Args),
+}
+
+/// The command line parsed, with negative numbers taken as values in every subcommand
+/// (`--from-s -0.5`, `--min-static-s -1` reach the command, which says what is wrong with them).
+pub fn parse() -> Cli {
+    let command = Cli::command().mut_subcommands(|s| s.allow_negative_numbers(true));
+    let matches = command.get_matches();
+    Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit())
 }

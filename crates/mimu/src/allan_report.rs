@@ -9,7 +9,7 @@ use mimu_allan::input::Channel;
 use mimu_allan::{Analysis, DataKind, Deviation, Options, Phase, TauGrid, analyze_many_threads};
 use serde_json::{Value, json};
 
-use crate::error::{Error, Result, fail};
+use crate::error::{Error, Result};
 use crate::plot::allan::AllanSeries;
 
 /// Analyses `channels` (each with its unit resolved and its rate) with `options`; `data` says
@@ -54,7 +54,7 @@ pub fn analyze_threads(
         let units = TermUnits::for_rate_unit(&unit);
         let (fit, slope) = match analysis.curve(Deviation::Oadev) {
             Some(c) if data == DataKind::Rate => (
-                Some(fit::weighted_fit(&c.points, options.confidence, &units)),
+                Some(noise_fit(&c.points, options.confidence, &units)),
                 Some(fit::slope_lines(&c.points, &units)),
             ),
             _ => (None, None),
@@ -69,6 +69,54 @@ pub fn analyze_threads(
         });
     }
     Ok(results)
+}
+
+/// The fewest taus on an OADEV curve for the weighted fit of the five-term model (one per term:
+/// with fewer the fit has more unknowns than points, and its intervals say nothing).
+pub const MIN_FIT_TAUS: usize = 5;
+
+/// mimu-allan's weighted fit of the IEEE 952 terms to an OADEV curve, or, on a curve of fewer
+/// than [`MIN_FIT_TAUS`] taus (a log of a few tens of samples), every term absent with that
+/// reason: the deviations stand, the terms are not made up.
+///
+/// # Examples
+/// ```
+/// use mimu_allan::{analysis::Point, fit::TermUnits, noise_id::NoiseIdMethod};
+/// let pts: Vec<Point> = [0.1, 0.2, 0.4].iter().map(|&t: &f64| Point {
+///     m: (t * 10.0) as u64, tau_s: t, dev: 0.01 / t.sqrt(), n: 5, ci_low: 0.005 / t.sqrt(),
+///     ci_high: 0.02 / t.sqrt(), alpha: 0, edf: 3.0, noise_id: NoiseIdMethod::Lag1Acf }).collect();
+/// let f = mimu::allan_report::noise_fit(&pts, 0.683, &TermUnits::for_rate_unit("deg/s"));
+/// assert!(f.arw.value.is_none() && f.arw.reason.unwrap().contains("3 taus"));
+/// ```
+pub fn noise_fit(
+    points: &[mimu_allan::analysis::Point],
+    confidence: f64,
+    units: &TermUnits,
+) -> NoiseTerms {
+    if points.len() >= MIN_FIT_TAUS {
+        return fit::weighted_fit(points, confidence, units);
+    }
+    let why = format!(
+        "the curve has {} taus, too few for the five-term fit (at least {MIN_FIT_TAUS}): the log is too short for this term",
+        points.len()
+    );
+    let term = |unit: &str| Term {
+        value: None,
+        unit: unit.to_string(),
+        ci_low: None,
+        ci_high: None,
+        tau_s: None,
+        reason: Some(why.clone()),
+    };
+    NoiseTerms {
+        method: "weighted_fit",
+        arw: term(&units.arw),
+        bias_instability: term(&units.bias_instability),
+        rrw: term(&units.rrw),
+        quantization: term(&units.quantization),
+        rate_ramp: term(&units.rate_ramp),
+        fit_range: None,
+    }
 }
 
 /// The OADEV series of the results, for [`crate::plot::allan::plot_allan`].
@@ -89,6 +137,11 @@ pub fn oadev_series(results: &[ChannelResult]) -> Vec<AllanSeries> {
                 arw: r.fit.as_ref().and_then(|f| term(&f.arw)),
                 rrw: r.fit.as_ref().and_then(|f| term(&f.rrw)),
                 bias: r.fit.as_ref().and_then(|f| term(&f.bias_instability)),
+                // the fit is given every point of the curve
+                fit_taus_s: r.fit.as_ref().and_then(|_| {
+                    let t = c.points.iter().map(|p| p.tau_s);
+                    Some((t.clone().reduce(f64::min)?, t.reduce(f64::max)?))
+                }),
             })
         })
         .collect()
@@ -374,82 +427,4 @@ pub fn table_text(results: &[ChannelResult], args: &Settings) -> String {
         s.push('\n');
     }
     s
-}
-
-/// A Kalibr `imu.yaml` from the gyro and accelerometer channels' fitted noise terms.
-pub fn kalibr_yaml(results: &[ChannelResult], rate_hz: f64, input: &Path) -> Result<String> {
-    let mut gyro: Vec<(String, f64, Option<f64>)> = Vec::new();
-    let mut acc: Vec<(String, f64, Option<f64>)> = Vec::new();
-    for r in results {
-        let Some(f) = &r.fit else { continue };
-        let (list, k) = match kind_of(&r.unit) {
-            Kind::Gyro(k) => (&mut gyro, k),
-            Kind::Accel(k) => (&mut acc, k),
-            Kind::Other => continue,
-        };
-        let Some(n) = f.arw.value else {
-            fail!(
-                "channel '{}': no angle/velocity random walk ({}), cannot write the Kalibr noise density; a Kalibr model needs a static log, and --columns leaves a channel out",
-                r.name,
-                f.arw.reason.as_deref().unwrap_or("the fit gives none")
-            );
-        };
-        list.push((r.name.clone(), n * k, f.rrw.value.map(|v| v * k)));
-    }
-    if gyro.is_empty() && acc.is_empty() {
-        fail!(
-            "--kalibr needs gyro (deg/s, rad/s) or accelerometer (m/s^2, g) channels from rate data with oadev"
-        );
-    }
-    let mut y = String::new();
-    let _ = writeln!(
-        y,
-        "# Kalibr IMU noise model, written by `mimu allan` from {}",
-        input.display()
-    );
-    let _ = writeln!(
-        y,
-        "# Continuous-time values (Kalibr's convention), the largest over the axes;"
-    );
-    let _ = writeln!(
-        y,
-        "# the discrete per-sample sigmas are density*sqrt(rate) and random_walk/sqrt(rate)."
-    );
-    let _ = writeln!(
-        y,
-        "# Kalibr recommends inflating these for real, non-static data."
-    );
-    for (kind, list, u_n, u_k) in [
-        ("gyroscope", &gyro, "rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)"),
-        ("accelerometer", &acc, "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"),
-    ] {
-        for (name, n, k) in list.iter() {
-            let _ = writeln!(
-                y,
-                "#   {name}: {kind}_noise_density {n:.6e} {u_n}, {kind}_random_walk {} {u_k}",
-                fmt_opt(*k)
-            );
-        }
-    }
-    for (kind, list, u_n, u_k) in [
-        ("gyroscope", &gyro, "rad/s/sqrt(Hz)", "rad/s^2/sqrt(Hz)"),
-        ("accelerometer", &acc, "m/s^2/sqrt(Hz)", "m/s^3/sqrt(Hz)"),
-    ] {
-        if list.is_empty() {
-            continue;
-        }
-        let n = list.iter().map(|e| e.1).fold(0.0, f64::max);
-        let _ = writeln!(y, "{kind}_noise_density: {n:.6e}  # {u_n}");
-        if list.iter().all(|e| e.2.is_some()) {
-            let k = list.iter().filter_map(|e| e.2).fold(0.0, f64::max);
-            let _ = writeln!(y, "{kind}_random_walk: {k:.6e}  # {u_k}");
-        } else {
-            fail!(
-                "no rate random walk visible in some {kind} channel (log too short?): cannot write {kind}_random_walk"
-            );
-        }
-    }
-    let _ = writeln!(y, "rostopic: /imu0");
-    let _ = writeln!(y, "update_rate: {rate_hz}  # Hz");
-    Ok(y)
 }
