@@ -137,10 +137,14 @@ pub fn oadev_series(results: &[ChannelResult]) -> Vec<AllanSeries> {
                 arw: r.fit.as_ref().and_then(|f| term(&f.arw)),
                 rrw: r.fit.as_ref().and_then(|f| term(&f.rrw)),
                 bias: r.fit.as_ref().and_then(|f| term(&f.bias_instability)),
-                // the fit is given every point of the curve
-                fit_taus_s: r.fit.as_ref().and_then(|_| {
-                    let t = c.points.iter().map(|p| p.tau_s);
-                    Some((t.clone().reduce(f64::min)?, t.reduce(f64::max)?))
+                // the taus the fit used (it leaves out those a sensor's filter bends), else
+                // every point of the curve it was given
+                fit_taus_s: r.fit.as_ref().and_then(|f| match &f.fit_range {
+                    Some(range) => Some((range.tau_min_s, range.tau_max_s)),
+                    None => {
+                        let t = c.points.iter().map(|p| p.tau_s);
+                        Some((t.clone().reduce(f64::min)?, t.reduce(f64::max)?))
+                    }
                 }),
             })
         })
