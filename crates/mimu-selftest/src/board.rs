@@ -41,7 +41,7 @@ impl BootBias {
         self.frames
     }
 
-    /// Valid samples of sensor `i`.
+    /// Valid samples of sensor `i` (reported once there are two, 0 before).
     pub fn samples(&self, i: usize) -> u64 {
         self.sensors
             .get(i)
