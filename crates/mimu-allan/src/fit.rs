@@ -42,9 +42,12 @@
 //! 2. fits only where the model holds, from the data: it scans the start `tau_j` from the
 //!    shortest tau and takes the first where the first octave of the curve, `[tau_j, 2 tau_j]`,
 //!    is within [`SHORT_END_CHI2`] (mean squared residual in units of each point's chi-squared
-//!    standard deviation) of the model fitted from `tau_j` on, and where `A / tau_j^2` is at most
-//!    [`MAX_ATTENUATION_SHARE`] of the model (the first term of an expansion in `1 / (tau f_c)`
-//!    holds only as a small correction); at most half the points are left out;
+//!    standard deviation) of the model fitted from `tau_j` on; the attenuation `A` of that fit
+//!    is measured there, where it shows, and held (with quantization's column off: A is the
+//!    net `tau^-2` coefficient), and the fit starts at the first tau where `A / tau^2` is at
+//!    most [`MAX_ATTENUATION_SHARE`] of the model (the first term of an expansion in
+//!    `1 / (tau f_c)` holds only as a small correction; left free over the longer taus, A
+//!    trades with N and drifts); at most half the points are left out;
 //! 3. reports ([`FitRange`]) the taus used, the taus left out with the reason (how far the
 //!    curve is from the model there), A, the reduced chi-squared, and whether the model
 //!    describes the curve; a misfit widens every interval by the Birge ratio as above.
@@ -475,9 +478,9 @@ pub fn weighted_fit(points: &[Point], confidence: f64, units: &TermUnits) -> Noi
         });
         return assemble("weighted_fit", units, t);
     }
-    let (start, head_chi2) = short_end(&p);
+    let (start, head_chi2, attenuation) = short_end(&p);
     let used = &p[start..];
-    let sol = solve(used);
+    let sol = solve(used, attenuation);
     let (chi2, active) = (sol.chi2(), sol.c.iter().filter(|v| **v > 0.0).count());
     let dof = used.len().saturating_sub(active).max(1) as f64;
     // lack of fit (Birge ratio): when the curve departs from the model by more than its own
@@ -522,6 +525,7 @@ impl Solution {
     /// The relative variance `var(c_k) / c_k^2` of an active coefficient from the weighted
     /// least-squares normal matrix of the active columns (`None` if it is singular).
     fn relative_variance(&self, p: &[Point], k: usize) -> Option<f64> {
+        // a held attenuation was measured from the same curve: its uncertainty counts
         let cols: Vec<usize> = (0..6).filter(|&j| self.c[j] > 0.0).collect();
         let at = cols.iter().position(|&j| j == k)?;
         let n = cols.len();
@@ -580,8 +584,12 @@ impl Solution {
 }
 
 /// Non-negative weighted least squares of the extended model on `p`, weights iterated with the
-/// model (the chi-squared variance `2 model^2 / edf` of each point).
-fn solve(p: &[Point]) -> Solution {
+/// model (the chi-squared variance `2 model^2 / edf` of each point); with `attenuation` the
+/// filter's `A` is held at that value.
+fn solve(p: &[Point], attenuation: Option<f64>) -> Solution {
+    let fixed_a = attenuation.unwrap_or(0.0);
+    // a held A is the net tau^-2 coefficient: quantization's column is off with it
+    let use_col = |k: usize| attenuation.is_none() || (1..5).contains(&k);
     let avar: Vec<f64> = p.iter().map(|q| q.dev * q.dev).collect();
     let mut sd: Vec<f64> = p
         .iter()
@@ -602,10 +610,25 @@ fn solve(p: &[Point]) -> Solution {
         let rows: Vec<[f64; 6]> = p
             .iter()
             .zip(&sd)
-            .map(|(q, s)| std::array::from_fn(|k| SIGNS[k] * q.tau_s.powf(POWERS[k]) / s))
+            .map(|(q, s)| {
+                std::array::from_fn(|k| {
+                    if use_col(k) {
+                        SIGNS[k] * q.tau_s.powf(POWERS[k]) / s
+                    } else {
+                        0.0
+                    }
+                })
+            })
             .collect();
-        let b: Vec<f64> = avar.iter().zip(&sd).map(|(a, s)| a / s).collect();
+        let b: Vec<f64> = p
+            .iter()
+            .zip(avar.iter().zip(&sd))
+            .map(|(q, (a, s))| (a + fixed_a / (q.tau_s * q.tau_s)) / s)
+            .collect();
         c = nnls(&rows, &b);
+        if attenuation.is_some() {
+            c[5] = fixed_a;
+        }
         for ((s, q), (mo, a)) in sd.iter_mut().zip(p).zip(model_of(&c).iter().zip(&avar)) {
             let base = if *mo > 0.0 { *mo } else { *a };
             *s = base * (2.0 / q.edf).sqrt();
@@ -624,15 +647,19 @@ pub const SHORT_END_CHI2: f64 = 9.0;
 /// `1 / (tau f_c)`, which only describes the curve where it is a small correction.
 pub const MAX_ATTENUATION_SHARE: f64 = 0.1;
 
-/// The short end of the fit: the first point `j` from which the model describes the curve,
-/// and the mean squared residual of the first octave `[tau_j, 2 tau_j]` (at least 3 points)
-/// there. Scans `j = 0, 1, ..` and stops at the first whose first octave is within
-/// [`SHORT_END_CHI2`] and whose attenuation is within [`MAX_ATTENUATION_SHARE`]; never leaves out more than half the points (then the best `j` of those).
-fn short_end(p: &[Point]) -> (usize, f64) {
+/// The short end of the fit, from the data: the first point `j0` from which the model
+/// describes the curve, i.e. the mean squared residual of the first octave `[tau_j0, 2 tau_j0]`
+/// (at least 3 points) of the model fitted from `tau_j0` on is within [`SHORT_END_CHI2`]
+/// (scanning `j = 0, 1, ..`, at most half the points; else the best `j`). If that fit has a
+/// filter attenuation `A`, it is measured there, where it shows, and held; the fit then starts
+/// at the first `tau >= tau_j0` where `A / tau^2` is at most [`MAX_ATTENUATION_SHARE`] of the
+/// model (`-A / tau^2` is the first term of an expansion in `1 / (tau f_c)`). Returns the
+/// start, the first octave's mean squared residual at `j0`, and the held `A`.
+fn short_end(p: &[Point]) -> (usize, f64, Option<f64>) {
     let limit = p.len() / 2;
-    let mut best = (0usize, f64::INFINITY);
+    let mut best: Option<(usize, f64, Solution)> = None;
     for j in 0..=limit {
-        let sol = solve(&p[j..]);
+        let sol = solve(&p[j..], None);
         let head = p[j..]
             .iter()
             .take_while(|q| q.tau_s <= 2.0 * p[j].tau_s * (1.0 + 1e-9))
@@ -640,17 +667,25 @@ fn short_end(p: &[Point]) -> (usize, f64) {
             .max(3)
             .min(p.len() - j);
         let score = (0..head).map(|i| sol.residual(i).powi(2)).sum::<f64>() / head as f64;
-        // the attenuation is the leading term of an expansion in 1 / (tau f_c): it only holds
-        // where it is a small correction
-        let small = sol.part(5, p[j].tau_s).abs() <= MAX_ATTENUATION_SHARE * sol.model[0];
-        if score <= SHORT_END_CHI2 && small {
-            return (j, score);
+        let done = score <= SHORT_END_CHI2;
+        if best.as_ref().is_none_or(|b| score < b.1) || done {
+            best = Some((j, score, sol));
         }
-        if score < best.1 {
-            best = (j, score);
+        if done {
+            break;
         }
     }
-    best
+    let Some((j0, score, sol)) = best else {
+        return (0, f64::INFINITY, None);
+    };
+    if sol.c[5] <= 0.0 {
+        return (j0, score, None);
+    }
+    let a = sol.c[5];
+    let start = (j0..=limit.max(j0))
+        .find(|&j| a / (p[j].tau_s * p[j].tau_s) <= MAX_ATTENUATION_SHARE * sol.at(p[j].tau_s))
+        .unwrap_or(limit.max(j0));
+    (start, score, Some(a))
 }
 
 /// Octaves of tau over which Allan variances are counted as one estimate in the fit's
