@@ -153,7 +153,9 @@ impl FilterStage {
             return Err(SimError::param(
                 "filter.internal_rate_hz",
                 format!(
-                    "{} Hz is not a whole multiple of the output rate {output_rate_hz} Hz",
+                    "{} Hz is not a whole multiple of the output rate {output_rate_hz} Hz (an \
+                     MPU9150 behind its DLPF samples at 1 kHz / (1 + SMPLRT_DIV); choose such a \
+                     rate, or no filter stage: `mimu simulate --dlpf off`)",
                     self.internal_rate_hz
                 ),
             ));
