@@ -11,12 +11,16 @@ use serde_json::Value;
 /// deg/sqrt(s).
 const TABLE1_IV: [f64; 3] = [0.0051314, 0.0051575, 0.0051243];
 
+/// The paper's array sampled ideally (`--dlpf off`): the preset's 42 Hz DLPF would add its
+/// 5.4 ms delay to every method's lag and correlate the samples the std ratios count on.
 fn simulate(dir: &Path, name: &str, profile: &str, duration: &str, seed: &str) -> PathBuf {
     let log = dir.join(format!("{name}.csv"));
     ok(&mimu(&[
         "simulate",
         "--preset",
         "paper",
+        "--dlpf",
+        "off",
         "--profile",
         profile,
         "--duration",

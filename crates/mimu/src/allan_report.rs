@@ -166,16 +166,62 @@ pub fn term_json(t: &Term) -> Value {
 }
 
 /// The five noise terms of one method as JSON: `{"method", "arw", "bias_instability", "rrw",
-/// "quantization", "rate_ramp"}`, each a [`term_json`].
+/// "quantization", "rate_ramp"}`, each a [`term_json`], and for the weighted fit `fit_range`
+/// ([`mimu_allan::fit::FitRange`]: `tau_min_s`, `tau_max_s`, `points_used`, `left_out` (each
+/// `tau_s` and `reason`), `reduced_chi2`, `short_end_chi2`, `filter_attenuation`,
+/// `model_holds`, `notes`).
 pub fn terms_json(n: &NoiseTerms) -> Value {
-    json!({
+    let mut v = json!({
         "method": n.method,
         "arw": term_json(&n.arw),
         "bias_instability": term_json(&n.bias_instability),
         "rrw": term_json(&n.rrw),
         "quantization": term_json(&n.quantization),
         "rate_ramp": term_json(&n.rate_ramp),
-    })
+    });
+    if let Some(range) = &n.fit_range {
+        v["fit_range"] = serde_json::to_value(range).unwrap_or(Value::Null);
+    }
+    v
+}
+
+/// The text lines saying which taus the weighted fit used, which it left out and why, and how
+/// well the model describes them.
+fn fit_range_text(s: &mut String, range: &fit::FitRange) {
+    let _ = writeln!(
+        s,
+        "  fit used {} taus, {} .. {} s (chi2/dof {:.2}{}); left out {}",
+        range.points_used,
+        fmt_tau(range.tau_min_s),
+        fmt_tau(range.tau_max_s),
+        range.reduced_chi2,
+        if range.model_holds {
+            ""
+        } else {
+            ", the model does not describe the curve within its scatter"
+        },
+        range.left_out.len()
+    );
+    if let Some(a) = range.filter_attenuation {
+        let _ = writeln!(
+            s,
+            "    low-pass attenuation: sigma^2 lowered by {a:.4e} / tau^2 (a filter before the output)"
+        );
+    }
+    const SHOWN: usize = 12;
+    for l in range.left_out.iter().take(SHOWN) {
+        let _ = writeln!(s, "    left out tau = {} s: {}", fmt_tau(l.tau_s), l.reason);
+    }
+    if range.left_out.len() > SHOWN {
+        let _ = writeln!(
+            s,
+            "    ... and {} more (all in --json)",
+            range.left_out.len() - SHOWN
+        );
+    }
+    for n in &range.notes {
+        let _ = writeln!(s, "    note: {n}");
+    }
 }
 
 /// One channel's object of the `mimu allan --json` document: `name`, `unit`, `rate_hz`,
@@ -308,6 +354,9 @@ pub fn table_text(results: &[ChannelResult], args: &Settings) -> String {
                 s,
                 "  noise terms (continuous; weighted fit | paper's slope lines):"
             );
+            if let Some(range) = &f.fit_range {
+                fit_range_text(&mut s, range);
+            }
             for (label, a, b) in [
                 ("ARW N", &f.arw, &sl.arw),
                 (

@@ -2,16 +2,18 @@
 //! static samples, `mimu_core::calib`) with its standard error, and the noise terms through the
 //! Allan analysis (`mimu-allan`):
 //!
-//! - `arw`, the fuser's weights: the overlapping Allan deviation at tau = 1 s (eq 25), pooled
-//!   over the static segments. A static stretch too short for tau = 1 s gives the ARW from the
-//!   sample std instead (ARW = sigma / sqrt(fs)), and the file says so.
+//! - `arw`, the fuser's weights (R_i = ARW^2): the weighted fit's ARW N (below), fitted over the
+//!   taus where the IEEE 952 model holds, so that a sensor's low-pass filter (which lowers the
+//!   short-tau end of the curve) does not bias it; where the fit gives none, the overlapping
+//!   Allan deviation at tau = 1 s (eq 25), pooled over the static segments. A static stretch
+//!   too short for tau = 1 s gives the ARW from the sample std instead (ARW = sigma / sqrt(fs)).
+//!   `arw_method` says which.
 //! - `rrw`: the +1/2 slope line of the OADEV curve of the longest segment read at tau = 3 s
 //!   (eq 26), when every axis has one.
 //! - `[imu.noise]`: all five IEEE 952 terms (ARW N, bias instability B, RRW K, quantization Q,
 //!   rate ramp R) of each axis from mimu-allan's weighted fit of the whole model to the OADEV
 //!   curve of the longest segment, each with its 68.3 % interval, or the reason the data cannot
-//!   support it. Its ARW is the fit's (all taus, every term at once); `arw` stays the paper's
-//!   reading at tau = 1 s, which the fuser has always used.
+//!   support it. Its ARW is the one `arw` holds.
 //! - `bias_std_error`: the Allan (total) deviation at tau = the segment length
 //!   ([`bias_std_error`] states the equation), not `std / sqrt(n)`, which only holds for white
 //!   noise and is optimistic for real gyros.
@@ -423,6 +425,7 @@ pub fn calibrate(
     let segment_samples: Vec<usize> = s.segments.iter().map(|seg| seg[0].len()).collect();
     let mut rrw_missing = Vec::new();
     let mut white_se = Vec::new();
+    let mut at_one_s = Vec::new();
     let mut imus = Vec::with_capacity(meta.imu_count);
     for i in 0..meta.imu_count {
         let (mut b, mut std, mut arw, mut rrw) = ([0.0; 3], [0.0; 3], [0.0; 3], [f64::NAN; 3]);
@@ -433,13 +436,19 @@ pub fn calibrate(
                 .ok_or_else(|| Error::invalid(format!("imu{i} axis {a}: no samples")))?;
             (b[a], std[a]) = (axis.bias_dps, axis.std_dps);
             let var1 = pooled_oadev(&s, i, a, rate_hz, m1)?;
-            arw[a] = if allan_ok && var1.1 > 0 {
-                // sigma(tau = 1 s) = N (eq 25), in unit * sqrt(s)
-                (var1.0 / var1.1 as f64).sqrt()
-            } else {
-                arw_from_sample_std(axis.std_dps, rate_hz)
-            };
             let analysis = &allan[3 * i + a];
+            let fitted = analysis.as_ref().ok().and_then(|x| fitted_arw(&x.fit.arw));
+            arw[a] = match fitted {
+                // the weighted fit's N, over the taus where the model holds (a low-pass
+                // filter's attenuation at the short taus accounted for)
+                Some(n) if allan_ok => n,
+                _ if allan_ok && var1.1 > 0 => {
+                    at_one_s.push(format!("imu{i} axis {a}"));
+                    // sigma(tau = 1 s) = N (eq 25), in unit * sqrt(s)
+                    (var1.0 / var1.1 as f64).sqrt()
+                }
+                _ => arw_from_sample_std(axis.std_dps, rate_hz),
+            };
             if rrw_ok && pooled_oadev(&s, i, a, rate_hz, m3)?.1 > 0 {
                 // the +1/2 slope line's value at tau = 3 s = K (eq 26), in unit / sqrt(s)
                 match analysis.as_ref().map(|x| &x.slope.rrw) {
@@ -494,7 +503,7 @@ pub fn calibrate(
         gyro_unit: unit,
         arw_method: Some(format!(
             "{}; {}",
-            arw_method(noise_from_chain, allan_ok, rrw_ok, &rrw_missing),
+            arw_method(noise_from_chain, allan_ok, rrw_ok, &rrw_missing, &at_one_s),
             bias_method(&white_se)
         )),
         source: Some(format!(
@@ -551,15 +560,41 @@ fn apply_kalibr(
 }
 
 /// The sentence that says where the noise terms come from.
-fn arw_method(from_chain: bool, allan_ok: bool, rrw_ok: bool, rrw_missing: &[String]) -> String {
+/// The weighted fit's ARW when it is a finite estimate inside its interval.
+fn fitted_arw(t: &Term) -> Option<f64> {
+    match (t.value, t.ci_low, t.ci_high) {
+        (Some(v), Some(lo), Some(hi)) if v.is_finite() && v > 0.0 && lo <= v && v <= hi => Some(v),
+        _ => None,
+    }
+}
+
+fn arw_method(
+    from_chain: bool,
+    allan_ok: bool,
+    rrw_ok: bool,
+    rrw_missing: &[String],
+    at_one_s: &[String],
+) -> String {
     if from_chain {
         return "Kalibr gyroscope_noise_density (rad/s/sqrt(Hz)) as the ARW, gyroscope_random_walk as the RRW".to_string();
     }
     if !allan_ok {
         return "sample std / sqrt(rate_hz) (white noise assumed): the static data (about 12 s needed) are too short for the Allan deviation at tau = 1 s".to_string();
     }
+    let arw = if at_one_s.is_empty() {
+        "ARW from the weighted fit of the overlapping Allan deviation curve of the longest static segment (mimu-allan, \
+         over the taus where the model holds: a low-pass filter's attenuation at short taus \
+         accounted for)"
+            .to_string()
+    } else {
+        format!(
+            "ARW from the weighted fit of the overlapping Allan deviation curve of the longest static segment (mimu-allan); \
+             the overlapping Allan deviation at tau = 1 s (eq 25) where the fit gives none: {}",
+            at_one_s.join(", ")
+        )
+    };
     format!(
-        "overlapping Allan deviation (mimu-allan) at tau = 1 s (eq 25); rrw at tau = 3 s (eq 26){}",
+        "{arw}; rrw at tau = 3 s (eq 26){}",
         if !rrw_ok {
             " not available: static data shorter than about 36 s".to_string()
         } else if !rrw_missing.is_empty() {

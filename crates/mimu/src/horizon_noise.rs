@@ -1,7 +1,8 @@
 //! The noise statistics `mimu horizon` chooses N from: per body axis the fused rate's
 //! per-sample variance and random-walk step, from a calibration (ARW and RRW of each IMU,
-//! rotated and inverse-variance fused, eqs 8-10) or measured on a static log (the Allan slope
-//! lines of the fused rate, eqs 25-26).
+//! rotated and inverse-variance fused, eqs 8-10) or measured on a static log (the Allan deviation
+//! of the fused rate: the weighted fit's ARW, over the taus where the model holds, and the
+//! +1/2 slope line's RRW, eqs 25-26).
 use std::path::Path;
 
 use mimu_allan::fit::{self, TermUnits};
@@ -100,7 +101,7 @@ pub fn load(path: &Path) -> Result<Loaded> {
     Loaded::read(r.as_mut()).map_err(|e| e.context(path.display()))
 }
 
-/// The fused noise measured on a static log (Allan slope lines of the fused rate).
+/// The fused noise measured on a static log (the Allan deviation of the fused rate).
 pub fn from_static(path: &Path, rate_hz: f64) -> Result<Noise> {
     let log = load(path)?;
     let to_deg = log.unit.factor_to(GyroUnit::DegPerS);
@@ -148,7 +149,11 @@ pub fn from_static(path: &Path, rate_hz: f64) -> Result<Noise> {
         let an = analyze(&phase, &Options::default())
             .map_err(|e| Error::invalid(format!("{}: {e}", path.display())))?;
         let terms = fit::slope_lines(&an.curves[0].points, &units);
-        arw[a] = terms.arw.value.ok_or_else(|| {
+        // the ARW of the weighted fit, over the taus where the model holds (a sensor's
+        // low-pass filter bends the short taus the -1/2 line would be read from)
+        let fitted =
+            fit::weighted_fit(&an.curves[0].points, Options::default().confidence, &units).arw;
+        arw[a] = fitted.value.or(terms.arw.value).ok_or_else(|| {
             Error::invalid(format!(
                 "{}: no -1/2 slope in the Allan deviation of the fused axis {a}",
                 path.display()
@@ -165,7 +170,7 @@ pub fn from_static(path: &Path, rate_hz: f64) -> Result<Noise> {
         arw,
         rrw,
         source: format!(
-            "static log {} (Allan slope lines of the fused rate)",
+            "static log {} (Allan deviation of the fused rate: ARW from the weighted fit, RRW from the +1/2 slope line)",
             path.display()
         ),
         fuse,

@@ -54,8 +54,8 @@ impl Format {
     }
 }
 
-/// The array configuration from a TOML file or a preset (default: the paper's array), with a
-/// sample rate \[Hz\] applied over it.
+/// The array configuration from a TOML file or a preset (default: the paper's board, with its
+/// 42 Hz DLPF: [`ArrayConfig::paper_board`]), with a sample rate \[Hz\] applied over it.
 pub fn config(
     path: Option<&Path>,
     preset: Option<&str>,
@@ -64,7 +64,7 @@ pub fn config(
     let mut cfg = match (path, preset) {
         (Some(path), _) => ArrayConfig::from_toml_file(path)?,
         (None, Some(name)) => ArrayConfig::preset(name)?,
-        (None, None) => ArrayConfig::paper(),
+        (None, None) => ArrayConfig::paper_board(),
     };
     if let Some(r) = rate_hz {
         cfg.rate_hz = r;
@@ -72,6 +72,67 @@ pub fn config(
             .map_err(|e| Error::from(e).context("--rate"))?;
     }
     Ok(cfg)
+}
+
+/// `cfg` with the MPU9150 DLPF `spec` applied to every sensor: `off` (no filter stage) or a
+/// bandwidth in Hz of the DLPF_CFG table (188, 98, 42, 20, 10, 5; [`mimu_sim::lowpass`]).
+///
+/// # Examples
+/// ```
+/// let cfg = mimu::simulate::config(None, Some("paper"), None).unwrap();
+/// let f = mimu::simulate::with_dlpf(cfg.clone(), "20").unwrap().filter.unwrap();
+/// assert_eq!(f.low_pass, mimu_sim::lowpass::LowPass::Mpu9150Dlpf { dlpf_cfg: 4 });
+/// assert!(mimu::simulate::with_dlpf(cfg.clone(), "off").unwrap().filter.is_none());
+/// assert!(mimu::simulate::with_dlpf(cfg, "50").is_err());
+/// ```
+pub fn with_dlpf(mut cfg: ArrayConfig, spec: &str) -> Result<ArrayConfig> {
+    let spec = spec.trim();
+    cfg.filter = if spec.eq_ignore_ascii_case("off") {
+        None
+    } else {
+        let hz: f64 = spec.trim_end_matches("Hz").trim().parse().map_err(|_| {
+            Error::invalid(format!(
+                "--dlpf `{spec}`: not `off` or a bandwidth in Hz (188, 98, 42, 20, 10, 5)"
+            ))
+        })?;
+        let low_pass = mimu_sim::lowpass::LowPass::dlpf_for_cutoff(hz)
+            .map_err(|e| Error::from(e).context("--dlpf"))?;
+        Some(mimu_sim::lowpass::FilterStage {
+            internal_rate_hz: mimu_sim::lowpass::DLPF_INTERNAL_RATE_HZ,
+            low_pass,
+        })
+    };
+    cfg.validate()
+        .map_err(|e| Error::from(e).context("--dlpf"))?;
+    Ok(cfg)
+}
+
+/// The sensors' filter stage in a few words: `off`, `42 Hz` (an MPU9150 DLPF bandwidth), or
+/// the filter's parameters.
+pub fn filter_label(cfg: &ArrayConfig) -> String {
+    use mimu_sim::lowpass::{DLPF_CUTOFF_HZ, LowPass};
+    match cfg.filter.map(|f| (f.low_pass, f.internal_rate_hz)) {
+        Some((LowPass::Mpu9150Dlpf { dlpf_cfg }, _)) if (1..=6).contains(&dlpf_cfg) => {
+            format!("{} Hz", DLPF_CUTOFF_HZ[usize::from(dlpf_cfg) - 1])
+        }
+        Some((LowPass::Butterworth { order, cutoff_hz }, f)) => {
+            format!("butterworth order {order} at {cutoff_hz} Hz from {f} Hz")
+        }
+        Some((LowPass::MovingAverage { length }, f)) => {
+            format!("moving average of {length} at {f} Hz")
+        }
+        Some((other, _)) => format!("{other:?}"),
+        None => "off".into(),
+    }
+}
+
+/// The MPU9150 `DLPF_CFG` of the sensors' filter stage for the binary log's header, 0xFF when
+/// there is none or it is not the MPU9150's.
+fn dlpf_cfg(cfg: &ArrayConfig) -> u8 {
+    match cfg.filter.map(|f| f.low_pass) {
+        Some(mimu_sim::lowpass::LowPass::Mpu9150Dlpf { dlpf_cfg }) => dlpf_cfg,
+        _ => 0xFF,
+    }
 }
 
 /// `LOG.truth.csv` beside `LOG` (the log's extension replaced).
@@ -203,7 +264,7 @@ fn log_header(cfg: &ArrayConfig, n: usize) -> Result<mimu_log::Header> {
         rate_mhz as u32,
         fs_dps,
         4,
-        0xFF,
+        dlpf_cfg(cfg),
         b"mimu-sim",
     ))
 }

@@ -5,7 +5,9 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::bail;
-use mimu::simulate::{Format, SimulateRequest, config, default_truth_path, simulate};
+use mimu::simulate::{
+    Format, SimulateRequest, config, default_truth_path, filter_label, simulate, with_dlpf,
+};
 use mimu_sim::ProfileSpec;
 
 use super::paths::{Named, check_outputs, some};
@@ -37,6 +39,10 @@ pub struct Args {
     /// Sample rate, Hz (overrides the configuration's `rate_hz`).
     #[arg(long)]
     pub rate: Option<f64>,
+    /// The sensors' MPU9150 digital low-pass filter: `off` or its bandwidth in Hz (188, 98, 42,
+    /// 20, 10, 5 = DLPF_CFG 1..6, at 1 kHz before decimation). The `paper` preset uses 42.
+    #[arg(long)]
+    pub dlpf: Option<String>,
     /// Seed of the random numbers: the same seed gives the same bytes.
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
@@ -76,7 +82,10 @@ fn progress() -> Option<indicatif::ProgressBar> {
 
 /// Runs `mimu simulate`.
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
-    let cfg = config(args.config.as_deref(), args.preset.as_deref(), args.rate)?;
+    let mut cfg = config(args.config.as_deref(), args.preset.as_deref(), args.rate)?;
+    if let Some(d) = &args.dlpf {
+        cfg = with_dlpf(cfg, d)?;
+    }
     if args.dump_config {
         std::io::stdout()
             .lock()
@@ -114,8 +123,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         (None, None) => "preset=paper".into(),
     };
     let note = format!(
-        "mimu simulate {origin} profile={} duration_s={duration_s} rate_hz={} seed={}",
-        args.profile, cfg.rate_hz, args.seed
+        "mimu simulate {origin} profile={} duration_s={duration_s} rate_hz={} seed={} dlpf={}",
+        args.profile,
+        cfg.rate_hz,
+        args.seed,
+        filter_label(&cfg)
     );
     let (rate_hz, range_dps) = (cfg.rate_hz, cfg.digitizer.range_dps);
     let req = SimulateRequest {
