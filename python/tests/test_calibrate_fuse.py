@@ -92,8 +92,7 @@ def test_calibrate_of_a_file_equals_the_arrays_and_the_cli(rest_then_motion, tmp
     cli_ok("calibrate", csv, "--to-s", "60", "-o", out)
     assert mine == mimu.read_calibration(out)
     # the arrays the file holds give the same calibration (but the source; the file states no
-    # rate, so calibrate measures it from the stamps of the static part: 200.017 Hz, as it
-    # counts the frame that ends the window too)
+    # rate, so calibrate measures it from the stamps of the frames read: 200 Hz)
     log = mimu.read_log(csv)
     arrays = mimu.calibrate(log.gyro, rate_hz=mine["rate_hz"], t_s=log.t_s,
                             static_until_s=60.0)

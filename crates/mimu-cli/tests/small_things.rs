@@ -140,3 +140,84 @@ fn rate_is_spelled_the_same_everywhere_and_negative_values_parse() {
         stderr(&o)
     );
 }
+
+#[test]
+fn fuse_says_when_the_horizon_lags_the_motion_and_auto_uses_the_residual_rule() {
+    let dir = tmp("horizon");
+    let sim = |name: &str, profile: &str| {
+        let log = dir.join(format!("{name}.csv"));
+        ok(&mimu(&[
+            "simulate",
+            "--preset",
+            "paper",
+            "--profile",
+            profile,
+            "--duration",
+            "30",
+            "--seed",
+            "9",
+            "-o",
+            log.to_str().unwrap(),
+        ]));
+        log
+    };
+    let rest = sim("rest", "static");
+    let calib = dir.join("c.toml");
+    ok(&mimu(&[
+        "calibrate",
+        rest.to_str().unwrap(),
+        "-o",
+        calib.to_str().unwrap(),
+    ]));
+    let out = dir.join("f.csv");
+    let fuse = |log: &std::path::Path, extra: &[&str]| {
+        let head = [
+            "fuse",
+            log.to_str().unwrap(),
+            "--calib",
+            calib.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ];
+        let o = mimu(&[&head[..], extra].concat());
+        ok(&o);
+        stderr(&o)
+    };
+    // at rest N = 30 removes noise and lags nothing: no note
+    assert!(!fuse(&rest, &[]).contains("lag error"));
+    // a 2 Hz sine of 90 deg/s: N = 30 (0.15 s) lags it by far more than the noise it removes
+    let sine = sim("sine", "sine:2:90");
+    let e = fuse(&sine, &[]);
+    assert!(
+        e.contains("lag error on this log's own motion exceeds")
+            && e.contains("residual rule picks N = "),
+        "{e}"
+    );
+    let picked: usize = e
+        .split("residual rule picks N = ")
+        .nth(1)
+        .unwrap()
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    assert!(picked < 30, "{picked}");
+    let e = fuse(&sine, &["--horizon", "auto"]);
+    assert!(e.contains(&format!("--horizon auto: N = {picked} ")), "{e}");
+    assert!(e.contains(&format!("N = {picked} samples")), "{e}");
+    // other methods take a number only
+    let o = mimu(&[
+        "fuse",
+        sine.to_str().unwrap(),
+        "--calib",
+        calib.to_str().unwrap(),
+        "--method",
+        "mmse",
+        "--horizon",
+        "auto",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(!o.status.success() && stderr(&o).contains("mmse-ufir"));
+}

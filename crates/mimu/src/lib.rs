@@ -17,7 +17,8 @@
 //!   lag, CPU), against a [`truth`] read by column names with its time base aligned.
 //! - [`filter_table`]: the UFIR filter over every column of a CSV, streamed.
 //! - [`horizon`]: the table of UFIR horizons and the three rules that choose N;
-//!   [`horizon_noise`]: the fused noise statistics they use.
+//!   [`horizon_noise`]: the fused noise statistics they use; [`horizon_check`]: N against a
+//!   log's own motion (`mimu fuse --horizon auto`).
 //! - [`info`]: what a log holds, in one streaming pass (statistics, saturation, stuck runs,
 //!   intervals, integrated sections).
 //! - [`simulate`]: a seeded array simulation written as a log and its truth.
@@ -40,6 +41,7 @@ mod error;
 pub mod fault_stage;
 pub mod filter_table;
 pub mod horizon;
+pub mod horizon_check;
 pub mod horizon_noise;
 pub mod info;
 pub mod methods;

@@ -19,6 +19,72 @@ fn parse_method(s: &str) -> Result<Method, String> {
     s.parse()
 }
 
+/// `--horizon`: a number of samples or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum HorizonArg {
+    /// This N.
+    Samples(usize),
+    /// The residual rule's N on the log.
+    Auto,
+}
+
+fn parse_horizon(s: &str) -> Result<HorizonArg, String> {
+    match s.trim() {
+        "auto" => Ok(HorizonArg::Auto),
+        n => n
+            .parse()
+            .map(HorizonArg::Samples)
+            .map_err(|_| format!("`{s}` is not a number of samples or auto")),
+    }
+}
+
+/// The horizon to run: `--horizon` checked against (or, `auto`, chosen on) the log's own motion
+/// for the mmse-ufir method; other methods take the number as it is.
+fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
+    let given = match args.horizon {
+        HorizonArg::Samples(n) => Some(n),
+        HorizonArg::Auto => None,
+    };
+    if args.method != Method::MmseUfir {
+        return given.context("--horizon auto is for the mmse-ufir method");
+    }
+    let mut reader = args.log.open()?;
+    let log = mimu::methods::Loaded::read(reader.as_mut()).with_context(|| args.log.display())?;
+    let longest = (rate_hz.round() as usize).max(2 * given.unwrap_or(0));
+    let check =
+        mimu::horizon_check::check_horizon(&log, &args.calib, rate_hz, args.order, given, longest)?;
+    match (given, check) {
+        (None, None) => bail!("--horizon auto: the log is shorter than {longest} samples"),
+        (None, Some(c)) => {
+            eprintln!(
+                "--horizon auto: N = {} (the residual rule on this log's motion over N <= {longest}{}; \
+                 estimated output MSE {:.3e} (deg/s)^2 over x/y/z)",
+                c.best.0,
+                if c.best.0 == longest {
+                    ", at the edge: no motion here limits N"
+                } else {
+                    ""
+                },
+                c.best.1
+            );
+            Ok(c.best.0)
+        }
+        (Some(n), Some(c)) if c.lag_exceeds_noise() => {
+            eprintln!(
+                "note: at N = {n} the lag error on this log's own motion exceeds the noise the \
+                 filter removes (estimated output MSE {:.3e} > fused white noise {:.3e} (deg/s)^2, \
+                 x/y/z summed); the residual rule picks N = {} (MSE {:.3e}); --horizon auto uses it",
+                c.mse_dps2.unwrap_or(f64::NAN),
+                c.noise_dps2,
+                c.best.0,
+                c.best.1
+            );
+            Ok(n)
+        }
+        (Some(n), _) => Ok(n),
+    }
+}
+
 /// Arguments of `mimu fuse`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -36,9 +102,11 @@ pub struct Args {
     /// K, the number of states of the UFIR model (1 = the paper's random walk, 2 = ramp, 3).
     #[arg(long, default_value_t = 1)]
     pub order: usize,
-    /// N, the UFIR horizon in samples (the paper's N_opt = 30).
-    #[arg(long, default_value_t = 30)]
-    pub horizon: usize,
+    /// N, the UFIR horizon in samples (the paper's N_opt = 30), or `auto`: the N the residual
+    /// rule picks on this log's own motion (`mimu::horizon_check`). With mmse-ufir, fuse says
+    /// when the lag error of N on this log exceeds the noise it removes.
+    #[arg(long, default_value = "30", value_parser = parse_horizon)]
+    pub horizon: HorizonArg,
     /// p, the UFIR shift in samples: p < 0 smooths (output for time t + p / fs, written with
     /// that time stamp; with --order 2 nearly lag-free), p > 0 predicts.
     #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
@@ -81,11 +149,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         rate,
         meta.gyro_unit,
     )?;
+    // before the horizon check reads the log with this calibration
+    mimu::methods::check_imu_count(&calib, &args.calib, meta.imu_count)?;
     let config = PipelineConfig {
         method: args.method,
         filter: PolyConfig {
             order: args.order,
-            horizon: args.horizon,
+            horizon: horizon(&args, rate.map_or(calib.rate_hz, |r| r.hz()))?,
             shift: args.shift,
         },
         kalman: args.kalman.tuning(),
