@@ -119,11 +119,9 @@ impl TimeSource {
 /// ```
 pub struct TableReader {
     lines: LineReader,
-    separator: Separator,
-    columns: Vec<Column>,
+    /// what the header decided: the separator, columns, time source and the per-row rules
+    header: OwnedRules,
     settings: Vec<(String, String)>,
-    time: TimeSource,
-    plain: bool,
     /// lines read ahead (while deciding the time unit), replayed first
     ahead: VecDeque<(u64, Vec<u8>)>,
     /// the current row when it is a replayed one (`block_row` is `None`)
@@ -144,8 +142,6 @@ pub struct TableReader {
     cells: Vec<Range<usize>>,
     last_t_ns: Option<i64>,
     header_line: u64,
-    /// how the time unit was decided from values: re-checked on every row
-    check_integral: bool,
     rows: u64,
 }
 
@@ -210,11 +206,14 @@ impl TableReader {
             .all(|r| Decimal::parse(&String::from_utf8_lossy(&header[r.clone()]), false).is_some());
         let mut reader = TableReader {
             lines,
-            separator,
-            columns: Vec::new(),
+            header: OwnedRules {
+                separator,
+                plain,
+                columns: Vec::new(),
+                time: TimeSource::None,
+                check_integral: false,
+            },
             settings,
-            time: TimeSource::None,
-            plain,
             ahead: VecDeque::new(),
             line: Vec::new(),
             pipeline: None,
@@ -228,7 +227,6 @@ impl TableReader {
             cells: Vec::new(),
             last_t_ns: None,
             header_line,
-            check_integral: false,
             rows: 0,
         };
         if plain {
@@ -241,7 +239,7 @@ impl TableReader {
                     ),
                 ));
             }
-            reader.columns.push(Column {
+            reader.header.columns.push(Column {
                 name: "value".into(),
                 unit_text: None,
                 unit: None,
@@ -255,12 +253,15 @@ impl TableReader {
             if name.is_empty() {
                 return Err(reader.error_at(
                     header_line,
-                    Reason::BadHeader(format!("column {} has no name", reader.columns.len() + 1)),
+                    Reason::BadHeader(format!(
+                        "column {} has no name",
+                        reader.header.columns.len() + 1
+                    )),
                 ));
             }
             let role = role_of(&name);
             let unit = unit_text.as_deref().and_then(parse_unit);
-            reader.columns.push(Column {
+            reader.header.columns.push(Column {
                 name,
                 unit_text,
                 unit,
@@ -285,13 +286,13 @@ impl TableReader {
                 continue;
             }
             let no = self.lines.line_no();
-            split(&line, self.separator, &mut self.cells);
+            split(&line, self.header.separator, &mut self.cells);
             let texts: Vec<String> = self
                 .cells
                 .iter()
                 .map(|r| cell_text(&line, r.clone()))
                 .collect();
-            let is_units = texts.len() == self.columns.len()
+            let is_units = texts.len() == self.header.columns.len()
                 && texts.iter().any(|t| !t.is_empty())
                 && texts.iter().all(|t| {
                     let t = t.trim_matches(['[', ']', '(', ')']);
@@ -301,7 +302,7 @@ impl TableReader {
                 self.ahead.push_back((no, line));
                 return Ok(());
             }
-            for (c, t) in self.columns.iter_mut().zip(texts) {
+            for (c, t) in self.header.columns.iter_mut().zip(texts) {
                 let t = t.trim_matches(['[', ']', '(', ')']).to_string();
                 if t.is_empty() {
                     continue;
@@ -323,12 +324,18 @@ impl TableReader {
     }
 
     fn choose_time(&mut self, header_line: u64, options: &TableOptions) -> Result<()> {
-        let find = |kind: TimeKind| self.columns.iter().position(|c| c.role == Role::Time(kind));
+        let find = |kind: TimeKind| {
+            self.header
+                .columns
+                .iter()
+                .position(|c| c.role == Role::Time(kind))
+        };
         if let (Some(sec), Some(nanosec)) = (find(TimeKind::Sec), find(TimeKind::Nanosec)) {
-            self.time = TimeSource::SecNanosec { sec, nanosec };
+            self.header.time = TimeSource::SecNanosec { sec, nanosec };
             return Ok(());
         }
         let best = self
+            .header
             .columns
             .iter()
             .enumerate()
@@ -340,7 +347,7 @@ impl TableReader {
         let Some((rank, index)) = best else {
             return Ok(());
         };
-        let col = &self.columns[index];
+        let col = &self.header.columns[index];
         let stated = match (col.unit, &col.unit_text) {
             (Some(Unit::Time(u)), _) => Some(u),
             (None, None) => None,
@@ -368,14 +375,14 @@ impl TableReader {
             (None, None) if ros_ns => (TimeUnit::Ns, TimeBasis::Name),
             (None, None) => {
                 let (u, why) = self.probe_time_unit(index)?;
-                self.check_integral = u == TimeUnit::Ns;
+                self.header.check_integral = u == TimeUnit::Ns;
                 (u, TimeBasis::Values(why))
             }
         };
         if unit == TimeUnit::Ns {
-            self.check_integral = true;
+            self.header.check_integral = true;
         }
-        self.time = TimeSource::Column { index, unit, basis };
+        self.header.time = TimeSource::Column { index, unit, basis };
         Ok(())
     }
 
@@ -400,28 +407,29 @@ impl TableReader {
                 (no, line)
             };
             k += 1;
-            split(&line, self.separator, &mut self.cells);
-            if self.cells.len() != self.columns.len() {
+            split(&line, self.header.separator, &mut self.cells);
+            if self.cells.len() != self.header.columns.len() {
                 return Err(self.error_at(
                     no,
                     Reason::ColumnCount {
-                        expected: self.columns.len(),
+                        expected: self.header.columns.len(),
                         found: self.cells.len(),
                     },
                 ));
             }
             let r = self.cells[index].clone();
             let text = String::from_utf8_lossy(&line[r]).into_owned();
-            let d = Decimal::parse(&text, self.separator.decimal_comma()).ok_or_else(|| {
-                self.error_at(
-                    no,
-                    Reason::NotANumber {
-                        column: index + 1,
-                        name: self.columns[index].name.clone(),
-                        cell: text.clone(),
-                    },
-                )
-            })?;
+            let d =
+                Decimal::parse(&text, self.header.separator.decimal_comma()).ok_or_else(|| {
+                    self.error_at(
+                        no,
+                        Reason::NotANumber {
+                            column: index + 1,
+                            name: self.header.columns[index].name.clone(),
+                            cell: text.clone(),
+                        },
+                    )
+                })?;
             values.push(d);
         }
         if values.is_empty() {
@@ -430,7 +438,10 @@ impl TableReader {
         decide_unit(&values).map_err(|why| {
             self.error_at(
                 self.ahead.front().map_or(0, |a| a.0),
-                Reason::Invalid(format!("time column `{}`: {why}", self.columns[index].name)),
+                Reason::Invalid(format!(
+                    "time column `{}`: {why}",
+                    self.header.columns[index].name
+                )),
             )
         })
     }
@@ -451,7 +462,7 @@ impl TableReader {
 
     /// The columns, in file order.
     pub fn columns(&self) -> &[Column] {
-        &self.columns
+        &self.header.columns
     }
 
     /// `# key=value` settings found before the header (`gyro_unit`, `rate_hz`, ...).
@@ -469,17 +480,17 @@ impl TableReader {
 
     /// How the time of a row is read.
     pub fn time_source(&self) -> &TimeSource {
-        &self.time
+        &self.header.time
     }
 
     /// The separator found.
     pub fn separator(&self) -> Separator {
-        self.separator
+        self.header.separator
     }
 
     /// True for a headerless file of numbers, one per line.
     pub fn is_plain(&self) -> bool {
-        self.plain
+        self.header.plain
     }
 
     /// The 1-based line of the header (of the first row for plain text).
@@ -543,13 +554,7 @@ impl TableReader {
 
     /// The per-row rules the header decided.
     pub(crate) fn rules(&self) -> RowRules<'_> {
-        RowRules {
-            separator: self.separator,
-            plain: self.plain,
-            columns: &self.columns,
-            time: &self.time,
-            check_integral: self.check_integral,
-        }
+        self.header.rules()
     }
 
     /// Says which columns the caller will read as numbers ([`TableReader::number`],
@@ -561,13 +566,7 @@ impl TableReader {
 
     /// The header's rules, owned (for worker threads).
     pub(crate) fn owned_rules(&self) -> OwnedRules {
-        OwnedRules {
-            separator: self.separator,
-            plain: self.plain,
-            columns: self.columns.clone(),
-            time: self.time.clone(),
-            check_integral: self.check_integral,
-        }
+        self.header.clone()
     }
 
     /// Whether the streaming reader has parsed blocks of its own (then rows are read through it).
@@ -629,8 +628,8 @@ impl TableReader {
                 let wanted = self
                     .read_only
                     .clone()
-                    .unwrap_or_else(|| (0..self.columns.len()).collect());
-                self.slot_of = vec![SKIP; self.columns.len()];
+                    .unwrap_or_else(|| (0..self.header.columns.len()).collect());
+                self.slot_of = vec![SKIP; self.header.columns.len()];
                 for (i, &k) in wanted.iter().enumerate() {
                     if let Some(s) = self.slot_of.get_mut(k) {
                         *s = i;
@@ -673,7 +672,7 @@ impl TableReader {
 
     /// The time of the current row in nanoseconds (`None` without a time column).
     pub fn t_ns(&self) -> Result<Option<i64>> {
-        Ok(match &self.time {
+        Ok(match &self.header.time {
             TimeSource::None => None,
             _ => self.last_t_ns,
         })
