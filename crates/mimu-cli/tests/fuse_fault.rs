@@ -97,8 +97,7 @@ fn fault_tolerant_fuse_reports_and_survives_faults() {
         "{err}"
     );
     assert!(
-        // dead after 0.2 s without data (FaultConfig::dead_samples = 40 at 200 Hz)
-        err.contains("fault: imu 3 axis z excluded (dead) at sample 1439"),
+        err.contains("fault: imu 3 axis z excluded (dead) at sample 1403"),
         "{err}"
     );
     let ev = std::fs::read_to_string(&events).unwrap();

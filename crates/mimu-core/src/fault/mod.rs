@@ -13,68 +13,17 @@
 //!
 //! ```text
 //! z_-i = sum_{j != i} w_j y_j / sum_{j != i} w_j       R_-i = 1 / sum_{j != i} w_j
-//! r_i  = y_i - z_-i,   Var r_i = R_i + R_-i + c_i D_a,   u_i = r_i / sqrt(R_i + R_-i + c_i D_a)
+//! r_i  = y_i - z_-i,      Var r_i = R_i + R_-i,        u_i = r_i / sqrt(R_i + R_-i)  ~ N(0, 1)
 //! ```
 //!
-//! ## The disagreement model of real arrays in motion
-//!
-//! White noise alone (`Var r_i = R_i + R_-i`) holds for a simulated array, not for real
-//! sensors in motion: on the 5-IMU robot logs of `tests/data/multi-imu-5-robot` the
-//! leave-one-out residuals while driving are 10 to 50 times the static noise (vibration seen
-//! at unaligned stamps, scale and misalignment residue), bursty (kurtosis near 5), correlated
-//! over tens of samples, and unequal between sensors. The model therefore has three learned
-//! parts:
-//!
-//! - the *common motion disagreement* `D_a`, from the spread of the included sensors that
-//!   pass their tests (at least 3), by the median absolute deviation about their median, made
-//!   unbiased for m Gaussian values by `b_m` (Monte-Carlo constants) and bounded by what scale
-//!   residue and stamp errors can cause:
-//!
-//!   ```text
-//!   D^_a = b_m (MAD_a / 0.67449)^2 - mean R_i
-//!   D_a <- D_a + lambda_D (D^_a - D_a)        (lambda_D = 1 / (tau_D f_s), a rise 5x slower)
-//!   D+_a = min(max(D_a, 0), (s |omega|)^2 + (tau f_s |omega_{k-1} - omega_{k-2}|)^2)
-//!   ```
-//!
-//!   (`tau_D` = [`FaultConfig::motion_time_s`], s = [`FaultConfig::scale_residue`], tau =
-//!   [`FaultConfig::stamp_error_s`], omega the fused rate). The median is robust to one
-//!   faulty sensor in three or more, the slow rise lets a fault that spreads two sensors at
-//!   once be caught before it inflates D, and the bound grows with the rate and the angular
-//!   acceleration only.
-//! - each sensor's *share* `c_i` of it, learned per block of W samples while the motion term
-//!   dominates (`mean D+ > mean (R_i + R_-i)`), from the residual variance about the block
-//!   mean (so a bias does not teach it), each input at most `9 c_i + 1`, with the time constant
-//!   [`FaultConfig::share_time_s`]:
-//!   `c_i <- c_i + lambda_c W (min((var r - mean(R_i + R_-i)) / mean D+, 9 c_i + 1) - c_i)`.
-//! - each sensor's *test scales*, learned from the closing window of each block of W
-//!   (running mean over the first blocks, then exponential with `lambda_s = W / (tau_s f_s)`,
-//!   `tau_s` = [`FaultConfig::scale_time_s`]; each input at most 9x the value; a block whose
-//!   mean already exceeds the readmission bound does not teach kappa, so a slow ramp is not
-//!   absorbed): the mean-test inflation `kappa_i = E[(sum u)^2 / n] >= 1` (the long-run
-//!   variance of correlated residuals), and the spread `sigma_l^2 = E[ln(sum u^2 / n)^2]`
-//!   (2 / n for white Gaussian residuals) of the log window variance.
-//!
-//! Over the last W samples (n of them with a residual), two statistics:
+//! Over the last W samples (n of them with a residual), two chi-squared statistics:
 //!
 //! ```text
-//! T_mean = (sum u)^2 / (n kappa_i)  ~ F(1, nu)    a bias: step, ramp, stuck while moving
-//! L_var  = ln(sum u^2 / n)                       a variance jump: noise burst (and any large fault)
+//! T_mean = (sum u)^2 / n  ~ chi2(1)     a bias: step, ramp, stuck while moving
+//! T_var  =  sum u^2       ~ chi2(n)     a variance jump: noise burst (and any large fault)
 //! ```
 //!
-//! with `nu = min(blocks learned, (2 - lambda_s) / lambda_s, 32)` the degrees of freedom of
-//! the learned scales. The alarm bounds are `t_nu(p_fa / 2)^2` for `T_mean` (Student's t:
-//! kappa_i is estimated) and, for `L_var`, the chi2(n) quantile's log ratio widened by the
-//! learned spread and the Student-to-normal ratio of the quantiles:
-//!
-//! ```text
-//! L_var > ln(chi2_n(p_fa) / n) sqrt(sigma_l^2 n / 2) t_nu(p_fa) / z(p_fa)
-//! ```
-//!
-//! For white Gaussian residuals (`kappa = 1`, `sigma_l^2 = 2 / n`, `nu -> inf`) these are the
-//! chi2(1) and chi2(n) tests at `p_fa`. Before a sensor has one learned block (`nu = 0`) it is
-//! not tested statistically (the raw checks below still run).
-//!
-//! An alarm is raised when a statistic of an included sensor exceeds its bound at the
+//! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
 //! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]). A
 //! faulty sensor pulls every leave-one-out residual of the others by `d w_i / sum w`, so the
 //! sensor to exclude is chosen by solution separation: per axis and sample at most one, the one
@@ -92,13 +41,12 @@
 //! A frame in which no included sensor of an axis has a reading is fused over the sensors that
 //! are excluded only statistically (with their adapted variances) rather than left empty.
 //! Hysteresis: an excluded sensor is readmitted only after both statistics stayed below their
-//! bounds at [`FaultConfig::readmit_probability`] for [`FaultConfig::readmit_samples`]
+//! quantiles at [`FaultConfig::readmit_probability`] for [`FaultConfig::readmit_samples`]
 //! consecutive samples and its raw checks pass.
 //!
 //! Raw checks, which need no comparison and exclude at once (always allowed):
 //! - *dead*: the validity mask false (no data, no ACK) or a non-finite value for
-//!   [`FaultConfig::dead_samples`] consecutive samples (default 0.2 s; a shorter dropout is
-//!   just masked);
+//!   [`FaultConfig::dead_samples`] consecutive samples (a single missing sample is just masked);
 //! - *saturation*: `|y| >= saturation_dps` ([`FaultConfig::saturation_dps`]); that sample is
 //!   masked at once;
 //! - *stuck*: [`FaultConfig::stuck_samples`] consecutive bit-identical values (zero variance)
@@ -111,17 +59,13 @@
 //!
 //! A statistical exclusion is classified [`FaultConfig::classify_samples`] samples after it (at
 //! least W; the event is emitted then, carrying the sample at which the sensor was excluded).
-//! The residual line `r_k = c + b t_k` is fitted by weighted least squares in the normalised
-//! form `u_k = (c + b t_k) / sigma_k` (sigma_k the model's scale, which changes with the
-//! motion). `v` is the residual variance ratio about the line through the last W residuals
-//! (all after the exclusion, recomputed against the final inclusion set); the level `L` (the
-//! line at the mean time) and the slope `b` come from the line through all n residuals since
-//! the exclusion, their standard errors rescaled to `v`:
-//! - *burst* if `ln v > ln(q) sqrt(sigma_l^2 (W-2) / 2)`, q the chi2(W-2)/(W-2) quantile at
-//!   `p = 1e-3` (variance jump);
-//! - else *ramp* if the slope is significant (`|b| / se(b) > z_{0.5e-3}`) and grows the level
-//!   (`b L > 0`);
-//! - else *step* if the level is significant (`|L| / se(L) > z_{0.5e-3}`);
+//! `v` is the residual variance ratio about the least-squares line through the last W residuals
+//! (all after the exclusion, recomputed against the final inclusion set); `mean u` and the slope
+//! `b` come from the line `u = c + b t` through all n residuals since the exclusion:
+//! - *burst* if `v` exceeds its chi2(W-2)/(W-2) quantile at `p = 1e-3` (variance jump);
+//! - else *ramp* if the slope is significant (`|b| / se(b) > z_{0.5e-3}`) and grows the mean
+//!   residual (`b mean > 0`);
+//! - else *step* if the mean is significant (`|mean u| sqrt(n / v) > z_{0.5e-3}`);
 //! - else *transient* (the inconsistency vanished).
 //!
 //! A raw condition present at that time (dead, saturation, stuck) takes precedence.
@@ -130,7 +74,7 @@
 //!
 //! The calibrated R_i (from the ARW, [`crate::calib::sample_variance_from_arw`]) may be wrong, or
 //! a sensor may be worse than its siblings (Table 2 of the paper: Gz1's std is three times the
-//! others' at 42 deg/s). Each block of W residuals gives `R^_i = var(r_i) - mean(R_-i + c_i D+)` (the
+//! others' at 42 deg/s). Each block of W residuals gives `R^_i = var(r_i) - mean(R_-i)` (the
 //! variance about the block mean, so a bias does not inflate it); the effective variance follows
 //! in the log domain with a bounded step,
 //!
@@ -278,9 +222,7 @@ pub struct FaultConfig {
     pub readmit_samples: u32,
     /// Consecutive bit-identical values that make a sensor axis stuck (default 20).
     pub stuck_samples: u32,
-    /// Consecutive missing values that make a sensor axis dead (default: 0.2 s, at least 4).
-    /// A shorter dropout (a bus or logger hiccup; the real robot logs of `tests/data` have
-    /// one of about 0.1 s per IMU) is only masked.
+    /// Consecutive missing values that make a sensor axis dead (default 4).
     pub dead_samples: u32,
     /// Samples after a statistical exclusion before it is classified (default: 0.5 s; the
     /// detector uses at least its window W).
@@ -294,22 +236,6 @@ pub struct FaultConfig {
     pub adapt_max_ratio: f64,
     /// Statistical exclusions never leave fewer included sensors on an axis (default 2).
     pub min_included: usize,
-    /// Time constant of the common motion disagreement D_a, s (default 0.1 s: it follows
-    /// the onset of vibration and fast turns within a few samples).
-    pub motion_time_s: f64,
-    /// Time constant of each sensor's share c_i of D_a, s (default 5 s: a fault is detected
-    /// long before it can move it).
-    pub share_time_s: f64,
-    /// Time constant of each sensor's learned test scales (the mean-test inflation kappa_i
-    /// and the variance-test spread sigma_l), s (default 5 s). Their effective degrees of
-    /// freedom `nu = 2 tau f_s / W - 1` (at most 32) set the Student bounds of the tests.
-    pub scale_time_s: f64,
-    /// Largest relative scale and misalignment residue between two calibrated sensors
-    /// (default 0.05: MEMS sensitivity tolerance and cross-axis sensitivity of a few per cent).
-    pub scale_residue: f64,
-    /// Largest stamp error between two sensors, s (default: half a sample period, the error
-    /// of unaligned stamps put on a common grid).
-    pub stamp_error_s: f64,
 }
 
 impl FaultConfig {
@@ -330,17 +256,12 @@ impl FaultConfig {
             readmit_probability: 1e-2,
             readmit_samples: per_s(1.0),
             stuck_samples: 20,
-            dead_samples: per_s(0.2).max(4),
+            dead_samples: 4,
             classify_samples: per_s(0.5).max(8),
             adapt_gain: 0.1,
             adapt_min_ratio: 0.25,
             adapt_max_ratio: 1e4,
             min_included: 2,
-            motion_time_s: 0.1,
-            share_time_s: 5.0,
-            scale_time_s: 5.0,
-            scale_residue: 0.05,
-            stamp_error_s: 0.5 / rate_hz,
         }
     }
 
@@ -381,21 +302,6 @@ impl FaultConfig {
         }
         if self.min_included < 1 {
             return bad("min_included");
-        }
-        if !(self.motion_time_s > 0.0 && self.motion_time_s.is_finite()) {
-            return bad("motion_time_s");
-        }
-        if !(self.share_time_s > 0.0 && self.share_time_s.is_finite()) {
-            return bad("share_time_s");
-        }
-        if !(self.scale_time_s > 0.0 && self.scale_time_s.is_finite()) {
-            return bad("scale_time_s");
-        }
-        if !(self.scale_residue >= 0.0 && self.scale_residue.is_finite()) {
-            return bad("scale_residue");
-        }
-        if !(self.stamp_error_s >= 0.0 && self.stamp_error_s.is_finite()) {
-            return bad("stamp_error_s");
         }
         Ok(())
     }

@@ -140,97 +140,6 @@ pub fn chi2_upper_quantile(k: usize, p: f64) -> f64 {
     q
 }
 
-/// `t` with `P(T_nu > t) = p` for Student's t with `nu >= 1` degrees of freedom, `0 < p < 0.5`
-/// (NaN outside): bisection in `ln t` on the tail `P(T > t) = I_{nu / (nu + t^2)}(nu/2, 1/2) / 2`
-/// (regularised incomplete beta by its continued fraction), to a relative 1e-10.
-///
-/// # Examples
-/// ```
-/// use mimu_core::fault::stats::student_t_upper_quantile;
-/// // tables: t_1(0.025) = 12.7062, t_10(0.005) = 3.16927, t_30(0.05) = 1.69726
-/// assert!((student_t_upper_quantile(1, 0.025) - 12.706204736).abs() < 1e-6);
-/// assert!((student_t_upper_quantile(10, 0.005) - 3.169272673).abs() < 1e-7);
-/// assert!((student_t_upper_quantile(30, 0.05) - 1.697260887).abs() < 1e-7);
-/// ```
-pub fn student_t_upper_quantile(nu: usize, p: f64) -> f64 {
-    if nu == 0 || !(p > 0.0 && p < 0.5) {
-        return f64::NAN;
-    }
-    let n = nu as f64;
-    let tail = |t: f64| 0.5 * beta_inc(n / 2.0, 0.5, n / (n + t * t));
-    // the tail falls from 1/2 at t = 0; bracket [lo, hi] in ln t
-    let (mut lo, mut hi) = (-20.0f64, 1.0f64);
-    while tail(Float::exp(hi)) > p && hi < 700.0 {
-        hi += 2.0;
-    }
-    for _ in 0..200 {
-        let mid = 0.5 * (lo + hi);
-        if tail(Float::exp(mid)) > p {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-        if hi - lo < 1e-10 {
-            break;
-        }
-    }
-    Float::exp(0.5 * (lo + hi))
-}
-
-/// The regularised incomplete beta function I_x(a, b) (Numerical Recipes' `betai`, the
-/// continued fraction by the modified Lentz method).
-fn beta_inc(a: f64, b: f64, x: f64) -> f64 {
-    if x <= 0.0 {
-        return 0.0;
-    }
-    if x >= 1.0 {
-        return 1.0;
-    }
-    let ln_front =
-        ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * Float::ln(x) + b * Float::ln(1.0 - x);
-    if x < (a + 1.0) / (a + b + 2.0) {
-        Float::exp(ln_front) * beta_cf(a, b, x) / a
-    } else {
-        1.0 - Float::exp(ln_front) * beta_cf(b, a, 1.0 - x) / b
-    }
-}
-
-fn beta_cf(a: f64, b: f64, x: f64) -> f64 {
-    let tiny = 1e-300;
-    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
-    let mut c = 1.0;
-    let mut d = 1.0 - qab * x / qap;
-    if Float::abs(d) < tiny {
-        d = tiny;
-    }
-    d = 1.0 / d;
-    let mut h = d;
-    for m in 1..1000 {
-        let m = m as f64;
-        let m2 = 2.0 * m;
-        for aa in [
-            m * (b - m) * x / ((qam + m2) * (a + m2)),
-            -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2)),
-        ] {
-            d = 1.0 + aa * d;
-            if Float::abs(d) < tiny {
-                d = tiny;
-            }
-            c = 1.0 + aa / c;
-            if Float::abs(c) < tiny {
-                c = tiny;
-            }
-            d = 1.0 / d;
-            h *= d * c;
-        }
-        let last = d * c;
-        if Float::abs(last - 1.0) < 1e-15 {
-            break;
-        }
-    }
-    h
-}
-
 /// ln Gamma(x) for x > 0 (Lanczos, g = 7, n = 9; relative error ~1e-15).
 fn ln_gamma(x: f64) -> f64 {
     const G: [f64; 9] = [
@@ -337,13 +246,6 @@ mod tests {
             assert!((back / p - 1.0).abs() < 1e-9, "p={p}: {back}");
         }
         assert!(normal_upper_quantile(0.0).is_nan());
-        // t_nu -> normal as nu grows; t_1 is Cauchy: tan(pi (1/2 - p))
-        let z = normal_upper_quantile(1e-7);
-        let t = student_t_upper_quantile(100_000, 1e-7);
-        assert!((t / z - 1.0).abs() < 1e-3, "{t} vs {z}");
-        let c = student_t_upper_quantile(1, 1e-4);
-        let want = (core::f64::consts::PI * (0.5 - 1e-4)).tan();
-        assert!((c / want - 1.0).abs() < 1e-8, "{c} vs {want}");
         assert!(chi2_upper_quantile(0, 0.1).is_nan());
     }
 }
