@@ -314,8 +314,12 @@ def test_nan_and_bad_values():
         mimu.calibrate(np.zeros((100, 3)))
     with pytest.raises(ValueError, match="constant"):
         mimu.calibrate(np.zeros((5000, 3)), rate_hz=100.0)
-    with pytest.raises(ValueError, match="fewer than 2 static samples"):
+    # a static window past the end of the data is an error that says so
+    with pytest.raises(ValueError, match=r"--from-s 50 s is past the end of the log \(1.000 s long\)"):
         mimu.calibrate(g[:100, 0], rate_hz=100.0, static_from_s=50.0)
+    # one that holds a single frame leaves too few samples
+    with pytest.raises(ValueError, match="fewer than 2 static samples"):
+        mimu.calibrate(g[:100, 0], rate_hz=100.0, static_from_s=0.99)
     with pytest.raises(ValueError, match="t_s has 3 times for 2000 frames"):
         mimu.calibrate(g[:, 0], rate_hz=100.0, t_s=[0.0, 1.0, 2.0])
     with pytest.raises(ValueError, match="not after"):
