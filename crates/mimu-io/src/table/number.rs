@@ -33,14 +33,6 @@ pub(crate) struct Scanned {
     pub len: usize,
 }
 
-/// Whether the 8 bytes of `v` (little-endian) are all ASCII digits.
-#[inline]
-fn eight_digits(v: u64) -> bool {
-    let a = v.wrapping_add(0x4646_4646_4646_4646);
-    let b = v.wrapping_sub(0x3030_3030_3030_3030);
-    (a | b) & 0x8080_8080_8080_8080 == 0
-}
-
 /// The value of 8 ASCII digits (little-endian `v`, first digit in the low byte), in three
 /// multiplications (SWAR: pairs, then quadruples, then the eight).
 #[inline]
@@ -56,20 +48,54 @@ fn eight_digits_value(v: u64) -> u64 {
         >> 32
 }
 
-/// Reads digits from `bytes[*i..]` into `mantissa`, eight at a time where it can; returns how
-/// many.
+/// Powers of ten as integers, for a run of fewer than eight digits.
+const POW10_U64: [u64; 9] = [
+    1,
+    10,
+    100,
+    1_000,
+    10_000,
+    100_000,
+    1_000_000,
+    10_000_000,
+    100_000_000,
+];
+
+/// How many of the 8 bytes of `v` (little-endian, first byte low) are ASCII digits before the
+/// first that is not (0..=8). The lowest flagged byte is exact: a digit neither borrows in the
+/// subtraction nor carries in the addition, so nothing below the first non-digit disturbs it.
+#[inline]
+fn leading_digits(v: u64) -> usize {
+    let a = v.wrapping_add(0x4646_4646_4646_4646);
+    let b = v.wrapping_sub(0x3030_3030_3030_3030);
+    ((a | b) & 0x8080_8080_8080_8080).trailing_zeros() as usize / 8
+}
+
+/// Reads digits from `bytes[*i..]` into `mantissa`, eight bytes at a time: a run of `n < 8`
+/// digits is shifted to the top of its word and the bytes below it filled with `'0'`, so the one
+/// SWAR conversion reads it too. Returns how many digits.
 #[inline]
 fn digits(bytes: &[u8], i: &mut usize, mantissa: &mut u64) -> u32 {
     let start = *i;
     while let Some(chunk) = bytes.get(*i..*i + 8) {
         let v = u64::from_le_bytes(chunk.try_into().unwrap_or([0; 8]));
-        if !eight_digits(v) {
-            break;
+        let n = leading_digits(v);
+        if n == 8 {
+            *mantissa = mantissa
+                .wrapping_mul(100_000_000)
+                .wrapping_add(eight_digits_value(v));
+            *i += 8;
+            continue;
         }
-        *mantissa = mantissa
-            .wrapping_mul(100_000_000)
-            .wrapping_add(eight_digits_value(v));
-        *i += 8;
+        if n > 0 {
+            let shift = 8 * (8 - n) as u32;
+            let padded = (v << shift) | (0x3030_3030_3030_3030 >> (64 - shift));
+            *mantissa = mantissa
+                .wrapping_mul(POW10_U64[n])
+                .wrapping_add(eight_digits_value(padded));
+            *i += n;
+        }
+        return (*i - start) as u32;
     }
     while let Some(&c) = bytes.get(*i) {
         let d = c.wrapping_sub(b'0');
@@ -260,10 +286,19 @@ mod tests {
             eight_digits_value(u64::from_le_bytes(*b"12345678")),
             12_345_678
         );
-        assert!(!eight_digits(u64::from_le_bytes(*b"1234567\n")));
-        assert!(!eight_digits(u64::from_le_bytes(*b"1234/678")));
-        assert!(!eight_digits(u64::from_le_bytes(*b"1234:678")));
+        assert_eq!(leading_digits(u64::from_le_bytes(*b"1234/678")), 4);
+        assert_eq!(leading_digits(u64::from_le_bytes(*b"1234:678")), 4);
         assert!(!scan(b"12.").unwrap().integral);
+        for (text, n) in [
+            (b"12345678", 8),
+            (b"1234567\n", 7),
+            (b"0.602889", 1),
+            (b"-1234567", 0),
+            (b"99/:0000", 2),
+            (b"9\xff000000", 1),
+        ] {
+            assert_eq!(leading_digits(u64::from_le_bytes(*text)), n, "{text:?}");
+        }
     }
 
     proptest! {
@@ -281,6 +316,18 @@ mod tests {
             let got = parse_f64(text.as_bytes()).map(f64::to_bits);
             let want = reference(text.as_bytes()).map(f64::to_bits);
             prop_assert_eq!(got, want, "{}", text);
+        }
+
+        #[test]
+        fn digit_runs_of_any_length_read_as_their_integer(
+            run in "[0-9]{0,19}",
+            after in "[^0-9]{0,9}",
+        ) {
+            let text = format!("{run}{after}");
+            let (mut i, mut m) = (0, 0u64);
+            let n = digits(text.as_bytes(), &mut i, &mut m);
+            prop_assert_eq!((n as usize, i), (run.len(), run.len()));
+            prop_assert_eq!(m, run.parse::<u64>().unwrap_or(0));
         }
 
         #[test]
