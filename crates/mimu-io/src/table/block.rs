@@ -57,6 +57,8 @@ pub(crate) struct Rows {
     pub end_byte: u64,
     /// Rows read by the fast path.
     pub fast_rows: usize,
+    /// The fast path's divisors per column (a buffer kept for the next block).
+    divisors: Vec<Vec<f64>>,
 }
 
 impl Rows {
@@ -94,28 +96,59 @@ fn slots(columns: usize, wanted: &[usize]) -> Option<Vec<usize>> {
     Some(slots)
 }
 
-/// Parses the data lines of `bytes` (whose first line is `first_line`): every cell count, stamp
-/// and value of the wanted columns, stamps increasing within the block.
-pub(crate) fn parse_rows(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte: u64) -> Rows {
+impl Rows {
+    /// An empty block's rows, its buffers to be filled by [`parse_rows`].
+    pub fn empty() -> Rows {
+        Rows {
+            block: Block::default(),
+            bytes: Vec::new(),
+            spans: Vec::new(),
+            first_line: 0,
+            first_nan: None,
+            error: None,
+            end_byte: 0,
+            fast_rows: 0,
+            divisors: Vec::new(),
+        }
+    }
+}
+
+/// [`parse_rows`] into new buffers.
+#[cfg(test)]
+pub(crate) fn parse_bytes(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte: u64) -> Rows {
+    let mut rows = Rows::empty();
+    rows.bytes = bytes;
+    parse_rows(plan, rows, first_line, end_byte)
+}
+
+/// Parses the data lines of `rows.bytes` (whose first line is `first_line`): every cell count,
+/// stamp and value of the wanted columns, stamps increasing within the block. The other
+/// buffers of `rows` (a block handed back, [`super::pipeline::Pipeline::recycle`]) are cleared
+/// and filled again: their memory is reused rather than allocated and faulted in per block.
+pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte: u64) -> Rows {
     let rules = plan.rules.rules();
     let wanted = &plan.wanted;
     let slots = slots(rules.columns.len(), wanted).filter(|_| plan.fast_path);
-    let mut rows = Rows {
-        block: Block::new(wanted.len()),
-        bytes: Vec::new(),
-        spans: Vec::new(),
-        first_line,
-        first_nan: None,
-        error: None,
-        end_byte,
-        fast_rows: 0,
-    };
+    let bytes = std::mem::take(&mut rows.bytes);
+    rows.block.t_ns.clear();
+    rows.block.lines.clear();
+    rows.block.values.resize_with(wanted.len(), Vec::new);
+    rows.block.values.iter_mut().for_each(Vec::clear);
+    rows.spans.clear();
+    rows.first_line = first_line;
+    rows.first_nan = None;
+    rows.error = None;
+    rows.end_byte = end_byte;
+    rows.fast_rows = 0;
+    let mut divisors = std::mem::take(&mut rows.divisors);
+    divisors.resize_with(wanted.len(), Vec::new);
+    divisors.iter_mut().for_each(Vec::clear);
     // room for the rows the first line suggests (a tenth more)
     let first_len = memchr::memchr(b'\n', &bytes)
         .map_or(bytes.len(), |i| i + 1)
         .max(1);
     let estimate = bytes.len() / first_len + bytes.len() / first_len / 10 + 1;
-    for column in rows.block.values.iter_mut() {
+    for column in rows.block.values.iter_mut().chain(divisors.iter_mut()) {
         column.reserve(estimate);
     }
     rows.block.lines.reserve(estimate);
@@ -126,7 +159,6 @@ pub(crate) fn parse_rows(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte:
         rows.block.t_ns.reserve(estimate);
     }
     // the divisors of the fast path's quotients, divided once the block is read
-    let mut divisors: Vec<Vec<f64>> = vec![Vec::with_capacity(estimate); wanted.len()];
     let mut scratch = vec![0.0; wanted.len()];
     let mut scratch_d = vec![1.0; wanted.len()];
     let mut cells: Vec<Range<usize>> = Vec::with_capacity(rules.columns.len());
@@ -209,6 +241,7 @@ pub(crate) fn parse_rows(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte:
         }
     }
     rows.bytes = bytes;
+    rows.divisors = divisors;
     rows
 }
 
@@ -282,13 +315,13 @@ mod tests {
     fn both(plan: &mut Plan, text: &str) -> [Seen; 2] {
         [true, false].map(|fast| {
             plan.fast_path = fast;
-            let rows = parse_rows(plan, text.as_bytes().to_vec(), 1, 0);
+            let rows = parse_bytes(plan, text.as_bytes().to_vec(), 1, 0);
             let lines: Vec<String> = (0..rows.block.len())
                 .map(|r| String::from_utf8_lossy(rows.line(r)).into_owned())
                 .collect();
             // without spans, each line is found again from its number
             plan.keep_spans = false;
-            let bare = parse_rows(plan, text.as_bytes().to_vec(), 1, 0);
+            let bare = parse_bytes(plan, text.as_bytes().to_vec(), 1, 0);
             plan.keep_spans = true;
             assert!(bare.spans.is_empty());
             for (r, line) in lines.iter().enumerate() {
@@ -382,7 +415,7 @@ mod tests {
         };
         let p = plan(4, Separator::Comma, time, vec![1, 3]);
         let text = "0.000,0.4953254876,-1,2.5e-3\r\n0.005,1e22,x,-0\n1700000000.010000001,7,,0.25";
-        let rows = parse_rows(&p, text.as_bytes().to_vec(), 1, 0);
+        let rows = parse_bytes(&p, text.as_bytes().to_vec(), 1, 0);
         assert_eq!((rows.block.len(), rows.fast_rows), (3, 3));
         assert_eq!(rows.block.t_ns, [0, 5_000_000, 1_700_000_000_010_000_001]);
         assert_eq!(rows.block.values[0], [0.4953254876, 1e22, 7.0]);

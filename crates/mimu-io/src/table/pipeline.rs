@@ -31,8 +31,9 @@ pub(crate) struct Plan {
     pub keep_spans: bool,
 }
 
-/// A block of bytes to parse: its index, bytes, first line and the file offset after it.
-type Job = (usize, Vec<u8>, u64, u64);
+/// A block to parse: its index, its bytes (in the buffers of a block handed back), first line
+/// and the file offset after it.
+type Job = (usize, Rows, u64, u64);
 
 /// Workers parsing blocks ahead of the caller.
 struct Workers {
@@ -50,8 +51,8 @@ pub(crate) struct Pipeline {
     plan: Arc<Plan>,
     workers: Option<Workers>,
     end: bool,
-    /// block buffers handed back, for reuse
-    free: Vec<Vec<u8>>,
+    /// blocks handed back, whose buffers are reused
+    free: Vec<Rows>,
 }
 
 /// The number of worker threads for `threads` (0: every core), at most 8.
@@ -81,9 +82,15 @@ impl Pipeline {
 
     /// Hands a block's bytes back for the blocks to come.
     pub fn recycle(&mut self, rows: Rows) {
-        if self.free.len() < 2 {
-            self.free.push(rows.bytes);
+        let threads = self.workers.as_ref().map_or(1, |w| w.threads);
+        if self.free.len() < 2 * threads + 1 {
+            self.free.push(rows);
         }
+    }
+
+    /// A block's buffers: one handed back, or new ones.
+    fn buffers(&mut self) -> Rows {
+        self.free.pop().unwrap_or_else(Rows::empty)
     }
 
     /// The next block of rows in file order, `None` at the end of the file.
@@ -92,11 +99,11 @@ impl Pipeline {
             if self.end {
                 return Ok(None);
             }
-            let mut bytes = self.free.pop().unwrap_or_default();
-            return Ok(match lines.next_block(BLOCK_BYTES, &mut bytes)? {
+            let mut rows = self.buffers();
+            return Ok(match lines.next_block(BLOCK_BYTES, &mut rows.bytes)? {
                 Some(first_line) => {
                     let end_byte = lines.bytes_read();
-                    Some(parse_rows(&self.plan, bytes, first_line, end_byte))
+                    Some(parse_rows(&self.plan, rows, first_line, end_byte))
                 }
                 None => {
                     self.end = true;
@@ -106,10 +113,10 @@ impl Pipeline {
         };
         loop {
             while !self.end && w.sent - w.next < 2 * w.threads {
-                let mut bytes = self.free.pop().unwrap_or_default();
-                match lines.next_block(BLOCK_BYTES, &mut bytes)? {
+                let mut rows = self.free.pop().unwrap_or_else(Rows::empty);
+                match lines.next_block(BLOCK_BYTES, &mut rows.bytes)? {
                     Some(first_line) => {
-                        let job = (w.sent, bytes, first_line, lines.bytes_read());
+                        let job = (w.sent, rows, first_line, lines.bytes_read());
                         // the workers live as long as the pipeline: the send cannot fail
                         if let Some(jobs) = &w.jobs {
                             let _ = jobs.send(job);
@@ -151,10 +158,10 @@ impl Workers {
                 std::thread::spawn(move || {
                     loop {
                         let job = job_rx.lock().map(|rx| rx.recv());
-                        let Ok(Ok((index, bytes, first_line, end_byte))) = job else {
+                        let Ok(Ok((index, rows, first_line, end_byte))) = job else {
                             return;
                         };
-                        let rows = parse_rows(&plan, bytes, first_line, end_byte);
+                        let rows = parse_rows(&plan, rows, first_line, end_byte);
                         if done_tx.send((index, rows)).is_err() {
                             return;
                         }
