@@ -76,6 +76,11 @@ impl Dtype {
     }
 
     /// The value of one element; `None` for an integer that f64 cannot hold exactly.
+    /// Little-endian `f64` (`<f8`): each element is its value.
+    fn is_f64_le(self) -> bool {
+        self.kind == b'f' && self.size == 8 && !self.big_endian
+    }
+
     fn value(self, bytes: &[u8]) -> Option<f64> {
         let mut raw = [0u8; 8];
         if self.big_endian {
@@ -240,6 +245,28 @@ pub fn read(path: &Path) -> Result<NpyArray> {
         reader
             .read_exact(&mut block[..n])
             .map_err(|e| Error::io(path, e))?;
+        // the common case at memory speed: little-endian f64 elements that all go to one column
+        // and are all finite (any other block takes the element loop below, which also finds
+        // the exact element that is not finite)
+        let in_column = n as u64 / size;
+        if h.dtype.is_f64_le() && column_major && row + in_column <= rows as u64 {
+            let column = &mut columns[col as usize];
+            let before = column.len();
+            column.extend(
+                block[..n]
+                    .chunks_exact(8)
+                    .map(|e| f64::from_le_bytes(e.try_into().unwrap_or([0; 8]))),
+            );
+            if column[before..].iter().all(|v| v.is_finite()) {
+                k += in_column;
+                row += in_column;
+                if row == rows as u64 {
+                    (row, col) = (0, col + 1);
+                }
+                continue;
+            }
+            column.truncate(before);
+        }
         for e in block[..n].chunks_exact(h.dtype.size) {
             let at = Location::Byte(h.data_offset + k * size);
             let v = h.dtype.value(e).ok_or_else(|| {
@@ -359,5 +386,27 @@ mod tests {
         let big: Vec<u8> = (1u64 << 60).to_le_bytes().to_vec();
         let e = read(&write("u8.npy", "<u8", false, "(1,)", &big)).unwrap_err();
         assert!(e.to_string().contains("beyond 2^53"), "{e}");
+    }
+
+    #[test]
+    fn long_f64_columns_read_whole_and_a_nan_deep_inside_is_found() {
+        // Fortran order, two columns of 150 000 rows: the 1 MiB blocks straddle the columns
+        let rows = 150_000usize;
+        let value = |k: usize| (k as f64 * 0.37).sin() * 1e3;
+        let mut data: Vec<u8> = (0..2 * rows).flat_map(|k| value(k).to_le_bytes()).collect();
+        let shape = format!("({rows}, 2)");
+        let a = read(&write("long.npy", "<f8", true, &shape, &data)).unwrap();
+        let want: Vec<Vec<f64>> = (0..2)
+            .map(|c| (0..rows).map(|r| value(c * rows + r)).collect())
+            .collect();
+        assert_eq!(a.columns, want);
+        let at = rows + 123_456;
+        data[at * 8..at * 8 + 8].copy_from_slice(&f64::NAN.to_le_bytes());
+        let e = read(&write("long-nan.npy", "<f8", true, &shape, &data)).unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("sample 123456, column 1: NaN is not finite"),
+            "{e}"
+        );
     }
 }
