@@ -163,8 +163,9 @@ pub fn analyze(phase: &Phase, opts: &Options) -> Result<Analysis, AllanError> {
 }
 
 /// [`analyze`] with the deviations' sums spread over up to `threads` threads
-/// ([`deviations_at_threads`]): the same result to the bit. Noise identification, edf and
-/// bounds stay on the calling thread (each tau's noise type may carry over to the next).
+/// ([`deviations_at_threads`]): the same result to the bit. Noise identification runs beside
+/// the sums on a thread of its own (its taus in order: each tau's noise type may carry over to
+/// the next); edf and bounds follow on the calling thread.
 ///
 /// # Examples
 /// ```
@@ -193,14 +194,35 @@ pub fn analyze_threads(
         .map(|d| d.differences())
         .max()
         .unwrap_or(2);
-    let mut ids = Identifier::new(x, dmax);
+    let mut resolved = Vec::with_capacity(opts.deviations.len());
     for &d in &opts.deviations {
         let (ms, drop) = resolve_taus(&opts.taus, d, np, phase.rate_hz());
         dropped.extend(drop);
+        resolved.push((d, ms));
+    }
+    // the noise types (a sequence over the taus: each may lean on the octave below) are found
+    // on a thread of their own while the sums run on the others: the same calls in the same
+    // order as one after the other, hence the same result
+    let (ids, sums) = std::thread::scope(|scope| {
+        let ids = scope.spawn(|| {
+            let mut ids = Identifier::new(x, dmax);
+            resolved
+                .iter()
+                .map(|(_, ms)| ms.iter().map(|&m| ids.at(m)).collect::<Vec<_>>())
+                .collect::<Vec<_>>()
+        });
+        let sums: Vec<_> = resolved
+            .iter()
+            .map(|(d, ms)| deviations_at_threads(x, phase.tau0_s(), *d, ms, threads))
+            .collect();
+        let ids = ids
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic));
+        (ids, sums)
+    });
+    for (((d, ms), values), ids) in resolved.into_iter().zip(sums).zip(ids) {
         let mut points = Vec::with_capacity(ms.len());
-        let values = deviations_at_threads(x, phase.tau0_s(), d, &ms, threads);
-        for (m, (dev, n)) in ms.into_iter().zip(values) {
-            let (alpha, method) = ids.at(m);
+        for ((m, (dev, n)), (alpha, method)) in ms.into_iter().zip(values).zip(ids) {
             // edf clamps alpha to the kind's range (alpha >= 2 - 2d)
             let e = edf(d, alpha, m, np);
             let (lo, hi) = chi2_bounds(dev, e, opts.confidence);
