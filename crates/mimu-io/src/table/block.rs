@@ -83,17 +83,21 @@ impl Rows {
     }
 }
 
-/// Where each column goes among `wanted` ([`SKIP`] if not read); `None` if a column is wanted
-/// twice (the fast path then declines every line).
-fn slots(columns: usize, wanted: &[usize]) -> Option<Vec<usize>> {
+/// Where each of `columns` columns goes among `wanted` ([`SKIP`] if not read; a column wanted
+/// twice goes to its last place), and whether every column is wanted at most once (the fast
+/// path declines every line otherwise).
+pub(crate) fn slots(columns: usize, wanted: &[usize]) -> (Vec<usize>, bool) {
     let mut slots = vec![SKIP; columns];
+    let mut once = true;
     for (i, &k) in wanted.iter().enumerate() {
-        if slots.get(k) != Some(&SKIP) {
-            return None;
+        if let Some(slot) = slots.get_mut(k) {
+            once &= *slot == SKIP;
+            *slot = i;
+        } else {
+            once = false;
         }
-        slots[k] = i;
     }
-    Some(slots)
+    (slots, once)
 }
 
 impl Rows {
@@ -128,7 +132,8 @@ pub(crate) fn parse_bytes(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte
 pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte: u64) -> Rows {
     let rules = plan.rules.rules();
     let wanted = &plan.wanted;
-    let slots = slots(rules.columns.len(), wanted).filter(|_| plan.fast_path);
+    let (slots, once) = slots(rules.columns.len(), wanted);
+    let slots = (once && plan.fast_path).then_some(slots);
     let bytes = std::mem::take(&mut rows.bytes);
     rows.block.t_ns.clear();
     rows.block.lines.clear();

@@ -9,7 +9,7 @@ use super::block::Rows;
 use super::dialect::{Separator, cell_text, split, strip_bom};
 use super::names::{Role, TimeKind, role_of};
 use super::pipeline::{Pipeline, Plan};
-use super::row::{OwnedRules, RowRules, SKIP, check_order};
+use super::row::{OwnedRules, RowRules, check_order};
 use super::time::{Decimal, TimeBasis, decide_unit};
 use super::units::{TimeUnit, Unit, parse_unit, split_name_unit};
 use crate::error::{Error, Reason, Result};
@@ -629,12 +629,7 @@ impl TableReader {
                     .read_only
                     .clone()
                     .unwrap_or_else(|| (0..self.header.columns.len()).collect());
-                self.slot_of = vec![SKIP; self.header.columns.len()];
-                for (i, &k) in wanted.iter().enumerate() {
-                    if let Some(s) = self.slot_of.get_mut(k) {
-                        *s = i;
-                    }
-                }
+                self.slot_of = super::block::slots(self.header.columns.len(), &wanted).0;
                 let remaining = self
                     .lines
                     .bytes_total()
