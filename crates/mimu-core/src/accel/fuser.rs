@@ -146,21 +146,41 @@ impl<T: Real, const S: usize, const N: usize> AccelArrayFuser<T, S, N> {
 
     /// One frame: `accel_m_s2[i]` sensor i's raw specific force (sensor frame, m/s^2), `valid[i]`
     /// its mask, `omega_dps` the fused gyro rate of the same instant (body frame, deg/s).
+    ///
+    /// domega/dt is the causal ramp slope over the last `derivative_horizon` rates, which
+    /// estimates it (N - 1) / 2 samples back (a lag of (N - 1) / (2 fs)); to compensate without
+    /// that lag, estimate domega/dt centred on the frame and call
+    /// [`AccelArrayFuser::process_frame_with`].
     pub fn process_frame(
         &mut self,
         accel_m_s2: &[[T; 3]],
         valid: &[[bool; 3]],
         omega_dps: [T; 3],
     ) -> Result<AccelFused<T>, FuseError> {
+        let d2r: T = lit(core::f64::consts::PI / 180.0);
+        let mut wdot = [T::zero(); 3];
+        for a in 0..3 {
+            let x = omega_dps[a] * d2r;
+            wdot[a] = self.deriv[a].push(if x.is_finite() { x } else { T::zero() });
+        }
+        self.process_frame_with(accel_m_s2, valid, omega_dps, wdot)
+    }
+
+    /// One frame with the angular acceleration given (`omega_dot_rad_s2`, body frame, rad/s^2,
+    /// of the same instant as `omega_dps`): the compensation and fusion of
+    /// [`AccelArrayFuser::process_frame`] without its own derivative.
+    pub fn process_frame_with(
+        &mut self,
+        accel_m_s2: &[[T; 3]],
+        valid: &[[bool; 3]],
+        omega_dps: [T; 3],
+        omega_dot_rad_s2: [T; 3],
+    ) -> Result<AccelFused<T>, FuseError> {
         check_len("accel", self.n, accel_m_s2.len())?;
         check_len("valid", self.n, valid.len())?;
         let d2r: T = lit(core::f64::consts::PI / 180.0);
         let w = omega_dps.map(|x| x * d2r);
-        let mut wdot = [T::zero(); 3];
-        for a in 0..3 {
-            let x = if w[a].is_finite() { w[a] } else { T::zero() };
-            wdot[a] = self.deriv[a].push(x);
-        }
+        let wdot = omega_dot_rad_s2;
         for i in 0..self.n {
             let s = &self.sensors[i];
             let y = accel_m_s2[i];
