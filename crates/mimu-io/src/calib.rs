@@ -14,6 +14,18 @@
 //! rotation = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]   # optional, sensor -> body
 //! ```
 //!
+//! For the accelerometers (`mimu fuse` fuses them beside the rate when the log has them), each
+//! `[[imu]]` may also carry
+//!
+//! ```toml
+//! position = [0.012, -0.150, -0.011]   # m, body frame: the lever arm r_i (Kalibr T_i_b's translation)
+//! vrw = [0.0091, 0.0091, 0.0091]       # m/s/sqrt(s) = m/s^2/sqrt(Hz), accelerometer white noise
+//! accel_bias = [0.0, 0.0, 0.0]         # m/s^2, sensor frame (zero if absent)
+//! ```
+//!
+//! and the file an `accel_method` saying where `vrw` came from. All three are optional, so older
+//! files load (`mimu fuse` then says what it assumes).
+//!
 //! The fuser's measurement noise variance of IMU `i` per sample is `R_i = (arw_i * sqrt(rate_hz))^2`
 //! (white rate noise of density ARW sampled at `rate_hz`), which the MMSE layer (eqs 8-10) weights by
 //! `R_i^-1`. Everything else is optional when reading, so files without it (older ones, hand-written
@@ -112,6 +124,20 @@ pub struct ImuCalibration {
     /// A name for the IMU (file, topic, Kalibr name).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub name: Option<String>,
+    /// Position of the IMU relative to the body origin O \[m, body frame\], if known (from the
+    /// translation of Kalibr's `T_i_b`, or the board layout): the lever arm r_i of the
+    /// accelerometer fusion.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub position: Option<[f64; 3]>,
+    /// Accelerometer velocity random walk per sensor axis \[m/s/sqrt(s)\] (= m/s^2/sqrt(Hz),
+    /// the white specific-force noise density), if known: the accelerometer fusion's weights,
+    /// `R_i = vrw^2 rate_hz` per sample.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub vrw: Option<[f64; 3]>,
+    /// Accelerometer bias per sensor axis \[m/s^2\], subtracted before rotation; zero if absent
+    /// (`mimu calibrate` does not estimate it: at rest one pose cannot tell it from gravity).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_bias: Option<[f64; 3]>,
     /// The noise terms of the static data with their intervals, if measured.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub noise: Option<ImuNoise>,
@@ -273,6 +299,9 @@ pub struct Calibration {
     /// The log the calibration was computed from.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub source: Option<String>,
+    /// How the accelerometer noise `vrw` was obtained (and where the positions come from).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub accel_method: Option<String>,
     /// One entry per IMU (never empty in a valid file; skipped when empty so that
     /// [`Calibration::to_toml`] can write the top-level values on their own).
     #[serde(skip_serializing_if = "Vec::is_empty")]
@@ -344,6 +373,23 @@ impl Calibration {
                     ))
                 })?;
             }
+            for (what, v) in [("position", c.position), ("accel_bias", c.accel_bias)] {
+                if let Some(v) = v.filter(|v| v.iter().any(|x| !x.is_finite())) {
+                    return Err(Reason::Invalid(format!(
+                        "imu {}: {what} {v:?} must be finite",
+                        c.index
+                    )));
+                }
+            }
+            if let Some(v) = c
+                .vrw
+                .filter(|v| v.iter().any(|x| !(x.is_finite() && *x > 0.0)))
+            {
+                return Err(Reason::Invalid(format!(
+                    "imu {}: vrw {v:?} m/s/sqrt(s) must be positive",
+                    c.index
+                )));
+            }
             for (what, v) in [
                 ("rrw", c.rrw),
                 ("std", c.std),
@@ -374,13 +420,15 @@ impl Calibration {
         let mut out = format!(
             "# mimu calibration. Units: rate_hz [Hz]; bias, bias_std_error and std [{unit}]; arw \
              [{unit}*sqrt(s)] = [{angle}/sqrt(s)]; rrw [{unit}/sqrt(s)];\n# rotation: sensor -> body \
-             (w_body = rotation * w_sensor).\n"
+             (w_body = rotation * w_sensor); position [m, body frame]; vrw [m/s/sqrt(s)]; \
+             accel_bias [m/s^2, sensor frame].\n"
         );
         let head = Calibration {
             rate_hz: self.rate_hz,
             gyro_unit: self.gyro_unit,
             arw_method: self.arw_method.clone(),
             source: self.source.clone(),
+            accel_method: self.accel_method.clone(),
             imu: Vec::new(),
         };
         out += &toml::to_string(&head).map_err(ser)?;
@@ -538,6 +586,9 @@ samples = 208
             samples: Some(120_000),
             name: Some(format!("imu{index} 'a' \"b\"")),
             bias_std_error: Some([2.1e-3, 1.9e-3, 2.0e-3 / 3.0]),
+            position: (index != 2).then_some([0.012, -0.15 + 0.1 * index as f64, -1e-17]),
+            vrw: Some([0.0090815, 6.4347e-3, 1.0 / 3.0]),
+            accel_bias: (index == 0).then_some([0.05, -0.4, 1e-300]),
             noise: Some(ImuNoise {
                 method: "weighted_fit".into(),
                 confidence: 0.683,
@@ -559,6 +610,7 @@ samples = 208
             gyro_unit: GyroUnit::DegPerS,
             arw_method: Some("overlapping Allan deviation at tau = 1 s".into()),
             source: Some("calib-static.csv (120000 static samples in 1 segment(s))".into()),
+            accel_method: Some("Kalibr accelerometer_noise_density as the VRW".into()),
             imu: vec![imu(0), imu(1), imu(2)],
         }
     }
@@ -586,6 +638,52 @@ samples = 208
         // the plain serde form is a valid file too
         let plain = toml::to_string(&c).unwrap();
         assert_eq!(Calibration::parse(&plain, Path::new("p.toml")).unwrap(), c);
+    }
+
+    #[test]
+    fn position_vrw_and_accel_bias_round_trip_and_are_optional() {
+        let text = CONTRACT.to_string()
+            + "position = [0.012, -0.15, -0.011]\nvrw = [0.009, 0.009, 0.0091]\n\
+               accel_bias = [0.05, -0.4, 0.0]\n";
+        let c = Calibration::parse(&text, Path::new("c.toml")).unwrap();
+        assert_eq!(c.imu[0].position, Some([0.012, -0.15, -0.011]));
+        assert_eq!(c.imu[0].vrw, Some([0.009, 0.009, 0.0091]));
+        assert_eq!(c.imu[0].accel_bias, Some([0.05, -0.4, 0.0]));
+        let written = c.to_toml().unwrap();
+        assert!(
+            written.contains("position = [0.012, -0.15, -0.011]")
+                && written.contains("position [m, body frame]"),
+            "{written}"
+        );
+        assert_eq!(
+            Calibration::parse(&written, Path::new("w.toml")).unwrap(),
+            c
+        );
+        // without them (older files): None, and nothing written
+        let c = Calibration::parse(CONTRACT, Path::new("c.toml")).unwrap();
+        assert_eq!(
+            (c.imu[0].position, c.imu[0].vrw, c.imu[0].accel_bias),
+            (None, None, None)
+        );
+        assert!(!c.to_toml().unwrap().contains("\nposition"));
+        // bad values are refused, naming the field
+        for (field, bad) in [
+            ("position", "position = [0.1, nan, 0.0]"),
+            ("vrw", "vrw = [0.009, 0.0, 0.009]"),
+            ("accel_bias", "accel_bias = [inf, 0.0, 0.0]"),
+        ] {
+            let e = Calibration::parse(&format!("{CONTRACT}{bad}\n"), Path::new("b.toml"))
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains(&format!("imu 0: {field}")), "{e}");
+        }
+        let e = Calibration::parse(
+            &format!("{CONTRACT}position = [0.1, 0.2]\n"),
+            Path::new("b.toml"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.starts_with("b.toml:line 9"), "{e}");
     }
 
     #[test]

@@ -444,7 +444,7 @@ impl ArrayCsvReader {
 }
 
 fn accel_factor(from: AccelUnit, to: AccelUnit) -> f64 {
-    const G: f64 = 9.80665;
+    const G: f64 = crate::frame::STANDARD_GRAVITY_M_S2;
     match (from, to) {
         (AccelUnit::G, AccelUnit::MPerS2) => G,
         (AccelUnit::MPerS2, AccelUnit::G) => 1.0 / G,

@@ -71,6 +71,26 @@ pub enum AccelUnit {
     G,
 }
 
+/// Standard gravity \[m/s^2\]: the unit `g`.
+pub const STANDARD_GRAVITY_M_S2: f64 = 9.80665;
+
+impl AccelUnit {
+    /// The factor that converts a specific force in `self` to m/s^2.
+    ///
+    /// # Examples
+    /// ```
+    /// use mimu_io::AccelUnit;
+    /// assert_eq!(AccelUnit::G.to_m_s2(), 9.80665);
+    /// assert_eq!(AccelUnit::MPerS2.to_m_s2(), 1.0);
+    /// ```
+    pub fn to_m_s2(self) -> f64 {
+        match self {
+            AccelUnit::MPerS2 => 1.0,
+            AccelUnit::G => STANDARD_GRAVITY_M_S2,
+        }
+    }
+}
+
 impl fmt::Display for AccelUnit {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         f.write_str(match self {

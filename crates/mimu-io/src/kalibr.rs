@@ -23,6 +23,8 @@ pub struct KalibrImu {
     pub gyroscope_noise_density: Option<f64>,
     /// Gyro bias random walk [rad/s^2/sqrt(Hz)].
     pub gyroscope_random_walk: Option<f64>,
+    /// White accelerometer noise density [m/s^2/sqrt(Hz)] (= VRW in m/s/sqrt(s)).
+    pub accelerometer_noise_density: Option<f64>,
     /// Update rate \[Hz\].
     pub update_rate_hz: Option<f64>,
     /// Time offset to the reference IMU \[s\].
@@ -38,6 +40,7 @@ impl KalibrImu {
     /// let imu = KalibrImu { name: "imu1".into(),
     ///     t_i_b: [[0.0, -1.0, 0.0, 0.0], [1.0, 0.0, 0.0, 0.0], [0.0, 0.0, 1.0, 0.0], [0.0, 0.0, 0.0, 1.0]],
     ///     rostopic: None, gyroscope_noise_density: None, gyroscope_random_walk: None,
+    ///     accelerometer_noise_density: None,
     ///     update_rate_hz: None, time_offset_s: None };
     /// // C_i_b maps body x to IMU y; so sensor y is body x.
     /// let r = imu.rotation_sensor_to_body();
@@ -102,6 +105,7 @@ impl KalibrChain {
                     .map(str::to_string),
                 gyroscope_noise_density: num("gyroscope_noise_density"),
                 gyroscope_random_walk: num("gyroscope_random_walk"),
+                accelerometer_noise_density: num("accelerometer_noise_density"),
                 update_rate_hz: num("update_rate"),
                 time_offset_s: num("time_offset"),
                 name,
@@ -134,6 +138,7 @@ mod tests {
         assert_eq!(imu1.t_i_b[0][0], 0.9999954571804308);
         assert_eq!(imu1.t_i_b[2][1], -0.9964795725883446);
         assert_eq!(imu1.gyroscope_noise_density, Some(0.00045426));
+        assert_eq!(imu1.accelerometer_noise_density, Some(0.0090815));
         assert_eq!(chain.imus[2].time_offset_s, Some(0.0008125000000000001));
         // The rotation is orthonormal.
         let r = imu1.rotation_sensor_to_body();

@@ -18,7 +18,16 @@
 //!   ([`bias_std_error`] states the equation), not `std / sqrt(n)`, which only holds for white
 //!   noise and is optimistic for real gyros.
 //!
-//! Rotations come from a Kalibr chain (`T_i_b`), matched to the log's IMUs by topic or file name.
+//! - `vrw` (logs with accelerometers): the accelerometers' white-noise density in m/s/sqrt(s)
+//!   (= m/s^2/sqrt(Hz)), found like `arw` on their channels at rest (the weighted fit's white
+//!   term, else the Allan deviation at tau = 1 s, else `std / sqrt(fs)` with the std about each
+//!   static segment's mean); with `--kalibr-noise`, the chain's `accelerometer_noise_density`.
+//!   The accelerometer bias is not estimated (one pose at rest cannot tell it from gravity).
+//!   `accel_method` says which.
+//!
+//! Rotations come from a Kalibr chain (`T_i_b`), matched to the log's IMUs by topic or file name,
+//! and so do the positions (the lever arms of the accelerometer fusion): the IMU origin sits at
+//! `r = -C_i_b^T t` (m, body frame; `mimu_core::accel::position_from_t_i_b`).
 //!
 //! # Examples
 //! ```
@@ -52,6 +61,7 @@
 use mimu_allan::{
     Curve, Deviation, NoiseTerms, Options, Phase, Term, analyze_many, deviation_at, fit,
 };
+use mimu_core::accel::position_from_t_i_b;
 use mimu_core::calib::{SensorBiasEstimator, arw_from_sample_std};
 use mimu_io::calib::{AxisTerm, ImuNoise, NoiseTerm};
 use mimu_io::kalibr::KalibrChain;
@@ -138,7 +148,8 @@ pub struct Calibrated {
 struct Static {
     bias: Vec<SensorBiasEstimator<f64>>,
     segments: Vec<Vec<Vec<[f64; 3]>>>,
-    /// With [`Selection::Detect`]: the accelerometers beside `segments` (if the log has them).
+    /// The accelerometers beside `segments` \[m/s^2\] (if the log has them; else each segment
+    /// holds no IMU).
     accel: Vec<Vec<Vec<[f64; 3]>>>,
     /// The time of each segment's first sample \[s after the first frame\].
     start_s: Vec<f64>,
@@ -157,7 +168,8 @@ fn collect(
     progress: &mut dyn FnMut(u64),
 ) -> Result<Static> {
     let n = reader.meta().imu_count;
-    let keep_accel = matches!(selection, Selection::Detect(_)) && reader.meta().has_accel();
+    let keep_accel = reader.meta().has_accel();
+    let to_m_s2 = reader.meta().accel_unit.map_or(1.0, |u| u.to_m_s2());
     let mut s = Static {
         bias: (0..n).map(|_| SensorBiasEstimator::new()).collect(),
         segments: Vec::new(),
@@ -223,7 +235,7 @@ fn collect(
         }
         if keep_accel {
             for (i, a) in s.accel[last].iter_mut().enumerate() {
-                a.push(frame.accel[i]);
+                a.push(frame.accel[i].map(|x| x * to_m_s2));
             }
         }
         s.last_rel_s = rel;
@@ -240,6 +252,7 @@ fn keep_static(
     source: &str,
 ) -> Result<Vec<(f64, f64)>> {
     let (mut segments, mut start_s, mut used) = (Vec::new(), Vec::new(), Vec::new());
+    let mut accel = Vec::new();
     let (mut windows, mut at_rest) = (0, 0);
     for (k, seg) in s.segments.iter().enumerate() {
         let mut sensors: Vec<&[[f64; 3]]> = seg.iter().map(Vec::as_slice).collect();
@@ -255,6 +268,12 @@ fn keep_static(
             start_s.push(t0);
             segments.push(
                 seg.iter()
+                    .map(|x| x[g.start..g.end].to_vec())
+                    .collect::<Vec<_>>(),
+            );
+            accel.push(
+                s.accel[k]
+                    .iter()
                     .map(|x| x[g.start..g.end].to_vec())
                     .collect::<Vec<_>>(),
             );
@@ -286,7 +305,7 @@ fn keep_static(
             }
         }
     }
-    (s.segments, s.start_s, s.accel) = (segments, start_s, Vec::new());
+    (s.segments, s.start_s, s.accel) = (segments, start_s, accel);
     Ok(used)
 }
 
@@ -308,9 +327,15 @@ fn check_window(selection: &Selection, last_s: f64, rate_hz: f64, source: &str) 
 
 /// The overlapping Allan variance at `m` pooled over the segments of IMU `i`, axis `a`
 /// (weighted by their terms): (variance sum, terms).
-fn pooled_oadev(s: &Static, i: usize, a: usize, rate_hz: f64, m: u64) -> Result<(f64, u64)> {
+fn pooled_oadev(
+    segments: &[Vec<Vec<[f64; 3]>>],
+    i: usize,
+    a: usize,
+    rate_hz: f64,
+    m: u64,
+) -> Result<(f64, u64)> {
     let mut v = (0.0, 0u64);
-    for seg in &s.segments {
+    for seg in segments {
         let y: Vec<f64> = seg[i].iter().map(|r| r[a]).collect();
         if (y.len() as u64) <= 2 * m {
             continue;
@@ -334,15 +359,16 @@ struct AxisAllan {
     totdev: Curve,
 }
 
-/// The Allan analysis of every IMU and axis (index `3 i + a`) on the longest static segment,
-/// or why there is none; and that segment's length \[s\].
+/// The Allan analysis of every IMU and axis (index `3 i + a`) of `segments` (n IMUs, values in
+/// `rate_unit`) on the longest static segment, or why there is none; and that segment's
+/// length \[s\].
 fn analyse_axes(
-    s: &Static,
+    segments: &[Vec<Vec<[f64; 3]>>],
+    n: usize,
     rate_hz: f64,
-    unit: GyroUnit,
+    rate_unit: &str,
 ) -> (Vec<std::result::Result<AxisAllan, String>>, f64) {
-    let n = s.bias.len();
-    let Some(seg) = s.segments.iter().max_by_key(|seg| seg[0].len()) else {
+    let Some(seg) = segments.iter().max_by_key(|seg| seg[0].len()) else {
         return (
             (0..3 * n)
                 .map(|_| Err("no static segment".into()))
@@ -354,7 +380,7 @@ fn analyse_axes(
         deviations: vec![Deviation::Oadev, Deviation::Totdev],
         ..Options::default()
     };
-    let units = fit::TermUnits::for_rate_unit(&unit.to_string());
+    let units = fit::TermUnits::for_rate_unit(rate_unit);
     let mut phases = Vec::with_capacity(3 * n);
     let mut failed = Vec::with_capacity(3 * n);
     for k in 0..3 * n {
@@ -445,6 +471,100 @@ pub fn bias_std_error(
         v += (k as f64 / n).powi(2) * sigma * sigma;
     }
     Some(v.max(white_se * white_se).sqrt())
+}
+
+/// The white-noise density of IMU `i`, axis `a` of `segments` (the gyro's ARW, the
+/// accelerometer's VRW; unit * sqrt(s)): the weighted fit's N over the taus where the model
+/// holds (a low-pass filter's attenuation at the short taus accounted for); where it gives
+/// none, the overlapping Allan deviation at tau = 1 s pooled over the segments (eq 25: sigma(1 s)
+/// = N; `true` beside it); with too little data for tau = 1 s (`allan_ok` false), `std /
+/// sqrt(rate_hz)`.
+fn white_density(
+    segments: &[Vec<Vec<[f64; 3]>>],
+    (i, a): (usize, usize),
+    analysis: &std::result::Result<AxisAllan, String>,
+    allan_ok: bool,
+    std: f64,
+    rate_hz: f64,
+) -> Result<(f64, bool)> {
+    let fitted = analysis.as_ref().ok().and_then(|x| fitted_arw(&x.fit.arw));
+    Ok(match fitted {
+        Some(n) if allan_ok => (n, false),
+        _ if allan_ok => {
+            let var1 = pooled_oadev(segments, i, a, rate_hz, rate_hz.round() as u64)?;
+            if var1.1 > 0 {
+                ((var1.0 / var1.1 as f64).sqrt(), true)
+            } else {
+                (arw_from_sample_std(std, rate_hz), false)
+            }
+        }
+        _ => (arw_from_sample_std(std, rate_hz), false),
+    })
+}
+
+/// The std per IMU and axis of `segments` about each segment's own mean (pooled over the
+/// segments, so that poses of different attitude do not add gravity's change).
+fn pooled_std(segments: &[Vec<Vec<[f64; 3]>>], i: usize, a: usize) -> f64 {
+    let (mut ss, mut dof) = (0.0, 0usize);
+    for seg in segments {
+        let x = &seg[i];
+        if x.len() < 2 {
+            continue;
+        }
+        let mean = x.iter().map(|r| r[a]).sum::<f64>() / x.len() as f64;
+        ss += x.iter().map(|r| (r[a] - mean).powi(2)).sum::<f64>();
+        dof += x.len() - 1;
+    }
+    (ss / dof.max(1) as f64).sqrt()
+}
+
+/// The accelerometers' VRW (m/s/sqrt(s)) of every IMU from the Allan analysis of their static
+/// data, as the gyros' ARW ([`white_density`]); returns the sentence saying how.
+fn accel_noise(
+    s: &Static,
+    imus: &mut [ImuCalibration],
+    rate_hz: f64,
+    allan_ok: bool,
+) -> Result<String> {
+    let (allan, _) = analyse_axes(&s.accel, imus.len(), rate_hz, "m/s^2");
+    let mut at_one_s = Vec::new();
+    let mut constant = Vec::new();
+    for (i, c) in imus.iter_mut().enumerate() {
+        let mut vrw = [0.0; 3];
+        for (a, v) in vrw.iter_mut().enumerate() {
+            let std = pooled_std(&s.accel, i, a);
+            let (n, one_s) =
+                white_density(&s.accel, (i, a), &allan[3 * i + a], allan_ok, std, rate_hz)?;
+            if one_s {
+                at_one_s.push(format!("imu{i} axis {a}"));
+            }
+            *v = n;
+        }
+        if vrw.iter().all(|v| v.is_finite() && *v > 0.0) {
+            c.vrw = Some(vrw);
+        } else {
+            constant.push(format!("imu{i}"));
+        }
+    }
+    let mut m = if allan_ok {
+        "vrw [m/s/sqrt(s)]: the weighted fit's white-noise term of the overlapping Allan deviation \
+         of each accelerometer channel at rest (as the ARW)"
+            .to_string()
+    } else {
+        "vrw [m/s/sqrt(s)]: sample std / sqrt(rate_hz) of each accelerometer channel at rest \
+         (white noise assumed; too short for the Allan deviation at tau = 1 s)"
+            .to_string()
+    };
+    if !at_one_s.is_empty() {
+        m += &format!("; at tau = 1 s for {}", at_one_s.join(", "));
+    }
+    if !constant.is_empty() {
+        m += &format!(
+            "; none for {} (constant accelerometer data at rest)",
+            constant.join(", ")
+        );
+    }
+    Ok(m)
 }
 
 /// One axis of a term from mimu-allan's [`Term`]: its value and bounds, or its reason.
@@ -538,7 +658,7 @@ pub fn calibrate(
     };
     let allan_ok = terms(m1) >= MIN_ALLAN_TERMS_PER_M * m1;
     let rrw_ok = terms(m3) >= MIN_ALLAN_TERMS_PER_M * m3;
-    let (allan, segment_s) = analyse_axes(&s, rate_hz, unit);
+    let (allan, segment_s) = analyse_axes(&s.segments, meta.imu_count, rate_hz, &unit.to_string());
     let segment_samples: Vec<usize> = s.segments.iter().map(|seg| seg[0].len()).collect();
     let mut rrw_missing = Vec::new();
     let mut white_se = Vec::new();
@@ -552,21 +672,20 @@ pub fn calibrate(
                 .axis(a)
                 .ok_or_else(|| Error::invalid(format!("imu{i} axis {a}: no samples")))?;
             (b[a], std[a]) = (axis.bias_dps, axis.std_dps);
-            let var1 = pooled_oadev(&s, i, a, rate_hz, m1)?;
             let analysis = &allan[3 * i + a];
-            let fitted = analysis.as_ref().ok().and_then(|x| fitted_arw(&x.fit.arw));
-            arw[a] = match fitted {
-                // the weighted fit's N, over the taus where the model holds (a low-pass
-                // filter's attenuation at the short taus accounted for)
-                Some(n) if allan_ok => n,
-                _ if allan_ok && var1.1 > 0 => {
-                    at_one_s.push(format!("imu{i} axis {a}"));
-                    // sigma(tau = 1 s) = N (eq 25), in unit * sqrt(s)
-                    (var1.0 / var1.1 as f64).sqrt()
-                }
-                _ => arw_from_sample_std(axis.std_dps, rate_hz),
-            };
-            if rrw_ok && pooled_oadev(&s, i, a, rate_hz, m3)?.1 > 0 {
+            let (n, one_s) = white_density(
+                &s.segments,
+                (i, a),
+                analysis,
+                allan_ok,
+                axis.std_dps,
+                rate_hz,
+            )?;
+            arw[a] = n;
+            if one_s {
+                at_one_s.push(format!("imu{i} axis {a}"));
+            }
+            if rrw_ok && pooled_oadev(&s.segments, i, a, rate_hz, m3)?.1 > 0 {
                 // the +1/2 slope line's value at tau = 3 s = K (eq 26), in unit / sqrt(s)
                 match analysis.as_ref().map(|x| &x.slope.rrw) {
                     Ok(Term { value: Some(k), .. }) => rrw[a] = *k,
@@ -596,6 +715,9 @@ pub fn calibrate(
             bias: b,
             arw,
             rotation: None,
+            position: None,
+            vrw: None,
+            accel_bias: None,
             rrw: rrw_ok
                 .then_some(rrw)
                 .filter(|r| r.iter().all(|v| v.is_finite())),
@@ -610,10 +732,28 @@ pub fn calibrate(
             )),
         });
     }
-    if let Some(k) = &options.kalibr {
-        apply_kalibr(&mut imus, &meta.imu_names, unit, k)?;
-    }
+    let accel_method = if meta.has_accel() {
+        Some(accel_noise(&s, &mut imus, rate_hz, allan_ok)?)
+    } else {
+        None
+    };
     let noise_from_chain = options.kalibr.as_ref().is_some_and(|k| k.noise_from_chain);
+    let accel_method = match &options.kalibr {
+        Some(k) => {
+            apply_kalibr(&mut imus, &meta.imu_names, unit, k)?;
+            Some(format!(
+                "{}position: the translation of Kalibr's T_i_b (r = -C_i_b^T t, m, body frame)",
+                match accel_method {
+                    Some(_) if noise_from_chain => "vrw: Kalibr accelerometer_noise_density \
+                         (m/s^2/sqrt(Hz)) where the chain has it; "
+                        .to_string(),
+                    Some(m) => format!("{m}; "),
+                    None => String::new(),
+                }
+            ))
+        }
+        None => accel_method,
+    };
     let segments = s.segments.len();
     let calibration = Calibration {
         rate_hz,
@@ -639,6 +779,7 @@ pub fn calibrate(
                 None => String::new(),
             }
         )),
+        accel_method,
         imu: imus,
     };
     Ok(Calibrated {
@@ -664,6 +805,13 @@ fn apply_kalibr(
     let to_unit = GyroUnit::RadPerS.factor_to(unit);
     for (c, m) in imus.iter_mut().zip(matched) {
         c.rotation = Some(m.rotation_sensor_to_body());
+        c.position = Some(position_from_t_i_b(&m.t_i_b));
+        if k.noise_from_chain
+            && let Some(v) = m.accelerometer_noise_density
+        {
+            // m/s^2/sqrt(Hz) = m/s/sqrt(s)
+            c.vrw = Some([v; 3]);
+        }
         if k.noise_from_chain {
             let arw = m.gyroscope_noise_density.ok_or_else(|| {
                 Error::invalid(format!(

@@ -1,5 +1,7 @@
 //! mimu as a library: the procedures the `mimu` command runs, for programs and bindings.
 //!
+//! - [`accel_stage`]: the accelerometers fused beside the rate (lever arms from the calibration's
+//!   positions, the centred angular acceleration), and their spread before and after.
 //! - [`allan_channels`]: the channels `mimu allan` analyses, picked and with their units.
 //! - [`allan_input`]: any log as named channels for the Allan analysis (stamped streams sample by
 //!   sample, gaps found while reading, the rate from integer stamps).
@@ -31,6 +33,7 @@
 //! The numerics live in the sub-crates it re-exports: [`core`] (`no_std` estimation: MMSE
 //! fuser eqs 8-10, iterative UFIR eqs 18-21, Kalman, fault detection), [`allan`] (Allan-family
 //! deviations, eqs 23-26), [`io`] (every log format) and [`sim`] (the array simulator).
+pub mod accel_stage;
 pub mod allan_channels;
 pub mod allan_input;
 pub mod allan_kalibr;

@@ -12,7 +12,7 @@
 //!     index, bias: [0.5, 0.0, 0.0], arw: [0.01; 3], ..Default::default()
 //! };
 //! let calib = Calibration { rate_hz: 200.0, gyro_unit: GyroUnit::DegPerS,
-//!     arw_method: None, source: None, imu: vec![imu(0), imu(1)] };
+//!     arw_method: None, source: None, accel_method: None, imu: vec![imu(0), imu(1)] };
 //! let config = PipelineConfig {
 //!     method: Method::MmseUfir,
 //!     filter: PolyConfig { order: 1, horizon: 4, shift: 0 },
@@ -270,6 +270,16 @@ impl Pipeline {
     fn correct(&mut self, raw: &[[f64; 3]]) {
         for (b, (s, y)) in self.body.iter_mut().zip(self.sensors.iter().zip(raw)) {
             *b = s.correct(*y);
+        }
+    }
+
+    /// The sample a row of frame k estimates is `k + row_offset_samples()`: the UFIR shift p
+    /// (method mmse-ufir without the fault-tolerant layer, whose rows carry the frame's own
+    /// stamp), else 0. `mimu fuse` puts the accelerometers of that sample beside the row.
+    pub fn row_offset_samples(&self) -> i64 {
+        match (self.config.method, &self.fault) {
+            (Method::MmseUfir, None) => i64::from(self.config.filter.shift),
+            _ => 0,
         }
     }
 
