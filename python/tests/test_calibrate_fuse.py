@@ -207,7 +207,8 @@ def test_fuse_of_the_real_robot_equals_the_cli(tmp_path):
     for f in imus:
         args += ["--imu", f]
     out = tmp_path / "fused.csv"
-    cli_ok(*args, "--calib", calib, "-o", out)
+    # the rate only: fuse_log has no accelerometer columns
+    cli_ok(*args, "--calib", calib, "--no-accel", "-o", out)
     t_cli, rows_cli = read_fused_csv(out)
     t, rows = mimu.fuse_log(imus, calib)
     assert len(rows) > 1000 and np.all(np.isfinite(rows))

@@ -156,6 +156,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             i.arw[1],
             i.arw[2]
         );
+        if i.vrw.is_some() || i.position.is_some() {
+            let v3 = |v: Option<[f64; 3]>, p: usize| {
+                v.map_or("-".to_string(), |v| {
+                    format!("[{:.p$}, {:.p$}, {:.p$}]", v[0], v[1], v[2])
+                })
+            };
+            eprintln!(
+                "        accelerometers: vrw {} m/s/sqrt(s), position {} m (body frame)",
+                v3(i.vrw, 6),
+                v3(i.position, 4)
+            );
+        }
         if let Some(n) = &i.noise {
             let terms: Vec<String> = n
                 .terms()

@@ -15,14 +15,18 @@
 //! - CPU cost: the wall time of the method's loop over the log in memory, ns per frame (all IMUs,
 //!   3 axes), measured on this machine in this run.
 //!
-//! Everything is scored in deg/s.
+//! Everything is scored in deg/s. A log with accelerometers also gets the spread of the IMUs'
+//! specific forces about their fusion, before and after the lever-arm compensation
+//! ([`mimu::accel_stage::spread`]): per IMU the RMS over time of `|f_i - f|` in m/s^2.
 use std::io::Write;
 use std::ops::Range;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
+use mimu::accel_stage::{AccelConfig, DEFAULT_DERIVATIVE_HORIZON, Spread};
 use mimu::compare::{CompareOptions, Score, compare, mean3, standard_specs};
+use mimu::pipeline::Method;
 use mimu::static_detect::{StaticOptions, detect_static};
 use mimu::truth::read_truth;
 use mimu_io::Calibration;
@@ -67,6 +71,10 @@ pub struct Args {
     /// Write the scores as JSON to this file, `-` for stdout (then no table).
     #[arg(long)]
     pub json: Option<PathBuf>,
+    /// N of the centred ramp slope giving the angular acceleration of the lever-arm
+    /// compensation (odd, >= 3), as in `mimu fuse`.
+    #[arg(long, default_value_t = DEFAULT_DERIVATIVE_HORIZON)]
+    pub accel_derivative_horizon: usize,
 }
 
 /// What the Allan and std columns are computed on.
@@ -211,6 +219,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let scores =
         compare(&log, &calib, &options).with_context(|| args.calib.display().to_string())?;
+    let spread = accel_spread(&args, &calib, rate_hz)?;
     let doc = serde_json::json!({
         "log": args.log.display(),
         "frames": log.t_s.len(),
@@ -224,6 +233,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             "delay_ms": "ms", "cpu_ns_per_frame": "ns per frame (measured wall time, this machine)"
         },
         "methods": scores,
+        "accel_spread": spread.as_ref().map(|s| serde_json::json!({
+            "what": "per IMU, the RMS over time of |f_i - f| (and per body axis): each IMU's \
+                     specific force about the inverse-variance fusion, before (rotated readings) \
+                     and after lever-arm compensation to the body origin",
+            "unit": "m/s^2",
+            "derivative_horizon": s.derivative_horizon,
+            "mean_before_m_s2": s.mean_m_s2().0,
+            "mean_after_m_s2": s.mean_m_s2().1,
+            "before": s.before,
+            "after": s.after,
+            "notes": s.notes,
+        })),
     });
     let to_stdout = args.json.as_deref().is_some_and(|p| p.as_os_str() == "-");
     if let Some(p) = &args.json
@@ -237,6 +258,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         writeln!(o, "{}", serde_json::to_string_pretty(&doc)?)
     } else {
         table(&mut o, &args, &log, rate_hz, &rest, &scores)
+            .and_then(|()| spread.as_ref().map_or(Ok(()), |s| spread_table(&mut o, s)))
     };
     match r {
         Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => Ok(ExitCode::SUCCESS),
@@ -245,6 +267,47 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// The accelerometers' spread before and after the lever-arm compensation, when the log has
+/// accelerometers (read again, streamed).
+fn accel_spread(args: &Args, calib: &Calibration, rate_hz: f64) -> anyhow::Result<Option<Spread>> {
+    let mut reader = args.log.open()?;
+    if !reader.meta().has_accel() {
+        return Ok(None);
+    }
+    let config = AccelConfig {
+        method: Method::Mmse,
+        derivative_horizon: args.accel_derivative_horizon,
+        compensate: true,
+    };
+    let s = mimu::accel_stage::spread(reader.as_mut(), calib, rate_hz, config)
+        .with_context(|| args.log.display())?;
+    for note in &s.notes {
+        eprintln!("note: {note}");
+    }
+    Ok(Some(s))
+}
+
+fn spread_table(o: &mut impl Write, s: &Spread) -> std::io::Result<()> {
+    writeln!(
+        o,
+        "accelerometers: each IMU's specific force about the fused one, RMS over time of |f_i - f| [m/s^2], \
+         before and after lever-arm compensation (domega/dt by the centred ramp slope over N = {}):",
+        s.derivative_horizon
+    )?;
+    writeln!(o, "{:<8} {:>10} {:>10}", "imu", "before", "after")?;
+    for (b, a) in s.before.iter().zip(&s.after) {
+        writeln!(
+            o,
+            "{:<8} {:>10.4} {:>10.4}",
+            format!("imu{}", b.imu),
+            b.rms_m_s2,
+            a.rms_m_s2
+        )?;
+    }
+    let (b, a) = s.mean_m_s2();
+    writeln!(o, "{:<8} {b:>10.4} {a:>10.4}", "mean")
 }
 
 fn table(

@@ -1,11 +1,14 @@
 //! `mimu fuse`: the arguments, the output CSV (`t,gx,gy,gz` in the input's gyro unit, body
-//! frame) and the report of [`mimu::pipeline`] (bias removal, rotation, MMSE fuser eqs 8-10,
-//! iterative UFIR eqs 18-21, through the chain the MCU runs).
+//! frame, then `ax,ay,az` in m/s^2 when the log has accelerometers) and the report of
+//! [`mimu::pipeline`] (bias removal, rotation, MMSE fuser eqs 8-10, iterative UFIR eqs 18-21,
+//! through the chain the MCU runs) and [`mimu::accel_stage`] (the accelerometers moved to the
+//! body origin by their lever arms, then fused).
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
+use mimu::accel_stage::{AccelConfig, AccelStage, DEFAULT_DERIVATIVE_HORIZON, RowJoin};
 use mimu::pipeline::{Method, Pipeline, PipelineConfig};
 use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, CsvWriter, Frame};
@@ -90,7 +93,8 @@ fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
 pub struct Args {
     #[command(flatten)]
     pub log: LogArgs,
-    /// Calibration file (TOML: rate_hz, gyro_unit, [[imu]] index, bias, arw, rotation). Its
+    /// Calibration file (TOML: rate_hz, gyro_unit, [[imu]] index, bias, arw, rotation; for the
+    /// accelerometers position [m], vrw [m/s/sqrt(s)], accel_bias [m/s^2]). Its
     /// rate_hz must be within 1 % of the log's rate (nominal, or measured from the stamps); a
     /// gyro_unit other than the log's is converted, with a note.
     #[arg(long)]
@@ -113,9 +117,19 @@ pub struct Args {
     pub shift: i32,
     #[command(flatten)]
     pub kalman: super::methods::KalmanArgs,
-    /// Output CSV (`t,gx,gy,gz`, input gyro unit, body frame); `-` for stdout.
+    /// Output CSV (`t,gx,gy,gz`, input gyro unit, body frame; then `ax,ay,az`, the fused
+    /// specific force at the body origin in m/s^2, when the log has accelerometers); `-` for
+    /// stdout. The units are in the `# gyro_unit=` and `# accel_unit=` lines above the header.
     #[arg(short = 'o', long)]
     pub output: PathBuf,
+    /// Leave the accelerometers out (no `ax,ay,az` columns).
+    #[arg(long)]
+    pub no_accel: bool,
+    /// N of the centred ramp slope of the fused rate that gives the angular acceleration of
+    /// the lever-arm compensation (odd, >= 3; 3 = the central difference): the accelerometer
+    /// columns of a row wait (N - 1) / 2 frames for it.
+    #[arg(long, default_value_t = DEFAULT_DERIVATIVE_HORIZON, conflicts_with = "no_accel")]
+    pub accel_derivative_horizon: usize,
     /// Detect faulty IMUs online and leave them out (stuck, saturation, step, burst, ramp, dead;
     /// adaptive variances): mimu_core::fault. Events go to stderr and to --events.
     #[arg(long)]
@@ -123,6 +137,58 @@ pub struct Args {
     /// With --fault-tolerant: CSV of the events `sample,t_s,imu,axis,action,kind,variance`.
     #[arg(long, requires = "fault_tolerant")]
     pub events: Option<PathBuf>,
+}
+
+/// The accelerometer stage, when the log has accelerometers and `--no-accel` is not given (a
+/// note says why there is none, and what the stage assumed).
+fn accel_stage(
+    args: &Args,
+    calib: &Calibration,
+    meta: &mimu_io::LogMeta,
+    rate_hz: f64,
+) -> anyhow::Result<Option<AccelStage>> {
+    if args.no_accel {
+        return Ok(None);
+    }
+    if !meta.has_accel() {
+        eprintln!("note: the log has no accelerometers: the output has the rate only (t,gx,gy,gz)");
+        return Ok(None);
+    }
+    if args.shift > 0 && args.method == Method::MmseUfir {
+        bail!(
+            "--shift {} predicts the rate ahead of the accelerometers, which are not predicted: \
+             add --no-accel",
+            args.shift
+        );
+    }
+    let stage = AccelStage::new(
+        calib,
+        meta,
+        rate_hz,
+        AccelConfig {
+            method: args.method,
+            derivative_horizon: args.accel_derivative_horizon,
+            compensate: true,
+        },
+    )
+    .with_context(|| args.calib.display().to_string())?;
+    for note in stage.notes() {
+        eprintln!("note: {note}");
+    }
+    Ok(Some(stage))
+}
+
+/// Writes the joined rows (`t,gx,gy,gz,ax,ay,az`) and empties `rows`; returns how many.
+fn write_joined(
+    out: &mut CsvWriter,
+    rows: &mut Vec<mimu::accel_stage::JoinedRow>,
+) -> anyhow::Result<u64> {
+    for (t_ns, rate, f) in rows.iter() {
+        out.stamped_row(*t_ns, &[rate[0], rate[1], rate[2], f[0], f[1], f[2]])?;
+    }
+    let n = rows.len() as u64;
+    rows.clear();
+    Ok(n)
 }
 
 /// Runs `mimu fuse`: the pipeline is [`mimu::pipeline::Pipeline`].
@@ -164,6 +230,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let mut pipeline = Pipeline::new(&calib, meta.imu_count, meta.gyro_unit, &config)
         .with_context(|| args.calib.display().to_string())?;
+    let mut accel = accel_stage(&args, &calib, &meta, rate.map_or(calib.rate_hz, |r| r.hz()))?;
     let unit = meta.gyro_unit;
     let mut events = match args.fault_tolerant {
         true => Some(EventLog::create(
@@ -176,22 +243,52 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let mut out = CsvWriter::create(&args.output)?;
     // the unit travels with the numbers (every CSV reader of mimu takes it from here)
     out.line(&format!("# gyro_unit={unit}"))?;
-    out.line("t,gx,gy,gz")?;
+    if accel.is_some() {
+        out.line("# accel_unit=m/s^2")?;
+        out.line("t,gx,gy,gz,ax,ay,az")?;
+    } else {
+        out.line("t,gx,gy,gz")?;
+    }
     let bar = progress(reader.as_ref(), "fuse");
     let mut frame = Frame::for_meta(&meta);
     let (mut frames, mut rows) = (0u64, 0u64);
+    let (mut join, mut joined) = (RowJoin::default(), Vec::new());
+    let offset = pipeline.row_offset_samples();
     while reader.next_frame(&mut frame)? {
         frames += 1;
         if frames.is_multiple_of(65_536) {
             bar.set_position(reader.bytes_read());
         }
-        if let Some((t_ns, rate)) = pipeline.step(&frame)? {
-            out.stamped_row(t_ns, &rate)?;
-            rows += 1;
+        let row = pipeline.step(&frame)?;
+        match accel.as_mut() {
+            None => {
+                if let Some((t_ns, rate)) = row {
+                    out.stamped_row(t_ns, &rate)?;
+                    rows += 1;
+                }
+            }
+            Some(a) => {
+                if let Some((t_ns, rate)) = row {
+                    join.push_row(frames as i64 - 1 + offset, t_ns, rate);
+                }
+                if let Some(s) = a.push(&frame)? {
+                    join.push_accel(s);
+                }
+                join.ready(&mut joined);
+                join.forget_before(frames as i64 + offset);
+                rows += write_joined(&mut out, &mut joined)?;
+            }
         }
         if let Some(log) = events.as_mut() {
             log.write(&pipeline.take_events())?;
         }
+    }
+    if let Some(a) = accel.as_mut() {
+        for s in a.finish()? {
+            join.push_accel(s);
+        }
+        join.finish(&mut joined);
+        rows += write_joined(&mut out, &mut joined)?;
     }
     out.finish()?;
     bar.finish_and_clear();
@@ -200,11 +297,19 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         log.finish(&summary)?;
     }
     eprintln!(
-        "fused {frames} frames of {} IMUs with {}: {rows} rows [{unit}, body frame] to {}; \
+        "fused {frames} frames of {} IMUs with {}: {rows} rows [{unit}{}, body frame] to {}; \
          {} frames without a row (no valid IMU, or a smoothed time before the log's first \
          stamp); {:.3} s",
         meta.imu_count,
         pipeline.describe(),
+        match &accel {
+            Some(a) => format!(
+                "; accelerometers in m/s^2 at the body origin, domega/dt by the centred ramp \
+                 slope over N = {} samples",
+                2 * a.delay_samples() + 1
+            ),
+            None => String::new(),
+        },
         args.output.display(),
         frames - rows,
         started.elapsed().as_secs_f64()
