@@ -272,3 +272,46 @@ fn missing_positions_are_a_note_naming_the_imus_and_no_accelerometers_a_note() {
         assert!(stderr(&o).contains(want), "{}", stderr(&o));
     }
 }
+
+#[test]
+fn a_simulated_binary_log_has_no_accelerometers_so_fuse_writes_the_rate_only() {
+    // `mimu simulate` models gyros only: its binary log says so in the header
+    // (FLAG_NO_ACCEL) rather than carrying zeros that would read as a fused force of 0 m/s^2
+    let dir = tmp("sim-log");
+    let log = dir.join("sim.log");
+    ok(&mimu(&[
+        "simulate",
+        "--preset",
+        "paper",
+        "--duration",
+        "4",
+        "--seed",
+        "3",
+        "-o",
+        log.to_str().unwrap(),
+    ]));
+    let calib = dir.join("sim.toml");
+    ok(&mimu(&[
+        "calibrate",
+        log.to_str().unwrap(),
+        "--whole-log",
+        "-o",
+        calib.to_str().unwrap(),
+    ]));
+    let out = dir.join("sim-fused.csv");
+    let o = mimu(&[
+        "fuse",
+        log.to_str().unwrap(),
+        "--calib",
+        calib.to_str().unwrap(),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    ok(&o);
+    assert!(
+        stderr(&o).contains("note: the log has no accelerometers"),
+        "{}",
+        stderr(&o)
+    );
+    assert_eq!(read_csv(&out).1, "t,gx,gy,gz");
+}

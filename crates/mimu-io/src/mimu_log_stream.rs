@@ -84,7 +84,7 @@ impl MimuLogReader {
             format: Format::MimuLog,
             imu_count: n,
             gyro_unit: GyroUnit::DegPerS,
-            accel_unit: Some(AccelUnit::G),
+            accel_unit: header.has_accel().then_some(AccelUnit::G),
             nominal_rate_hz: Some(header.sample_rate_hz()),
             imu_names: (0..n).map(|i| format!("imu{i}")).collect(),
             time_note: None,
@@ -175,7 +175,9 @@ impl FrameReader for MimuLogReader {
             let (gyro_lsb, accel_lsb) = (self.gyro_lsb_per_dps, self.accel_lsb_per_g);
             frame.t_ns = t_us as i64 * 1000;
             frame.gyro.resize(n, [0.0; 3]);
-            frame.accel.resize(n, [0.0; 3]);
+            // no accelerometer values when the header says the fields carry none
+            let accel = self.header.has_accel();
+            frame.accel.resize(if accel { n } else { 0 }, [0.0; 3]);
             frame.valid.resize(n, true);
             let bad = Status::MISSING
                 .union(Status::BIT_ERROR)
@@ -185,7 +187,11 @@ impl FrameReader for MimuLogReader {
                 frame.valid[i] = valid;
                 for a in 0..3 {
                     frame.gyro[i][a] = f64::from(s.gyro[a]) / gyro_lsb;
-                    frame.accel[i][a] = f64::from(s.accel[a]) / accel_lsb;
+                }
+                if let Some(f) = frame.accel.get_mut(i) {
+                    for a in 0..3 {
+                        f[a] = f64::from(s.accel[a]) / accel_lsb;
+                    }
                 }
                 if valid {
                     self.stats.exact += 1;

@@ -10,7 +10,7 @@
 //! | 10 | 2 | header length in bytes, extensions and CRC included (>= 64) |
 //! | 12 | 2 | record length in bytes (`20 + 16 * sensor_count`) |
 //! | 14 | 1 | sensor count (1..=32) |
-//! | 15 | 1 | flags (0) |
+//! | 15 | 1 | flags: bit 0 [`FLAG_NO_ACCEL`] (the accelerometer fields carry no data), the other bits 0 |
 //! | 16 | 4 | sample rate in mHz (200 Hz = 200 000) |
 //! | 20 | 2 | gyro full scale in deg/s (250, 500, 1000, 2000) |
 //! | 22 | 1 | accelerometer full scale in g (2, 4, 8, 16) |
@@ -37,6 +37,12 @@ pub const MIN_HEADER_LEN: usize = FIXED_HEADER_LEN + 4;
 pub const MAX_SENSORS: usize = 32;
 /// Extension type of a free UTF-8 text note.
 pub const EXTENSION_NOTE: u16 = 0x0001;
+/// Header flag (byte 15, bit 0): the records' accelerometer fields carry no data (a simulator
+/// that models the gyros only writes zeros there). Readers then report no accelerometers.
+/// Added in version 1.1 in a byte that was 0 before, so older logs read as they did.
+pub const FLAG_NO_ACCEL: u8 = 0x01;
+/// Every flag bit this version defines.
+const KNOWN_FLAGS: u8 = FLAG_NO_ACCEL;
 
 /// What is wrong with a header.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
@@ -107,6 +113,8 @@ pub struct Header {
     pub dlpf_cfg: u8,
     /// Board identifier, ASCII, NUL padded.
     pub board_id: [u8; 16],
+    /// Flags ([`FLAG_NO_ACCEL`]); 0 from [`Header::new`].
+    pub flags: u8,
 }
 
 /// One header extension: a type and a payload. Readers skip types they do not know.
@@ -169,7 +177,13 @@ impl Header {
             accel_full_scale_g,
             dlpf_cfg,
             board_id: id,
+            flags: 0,
         }
+    }
+
+    /// Whether the records' accelerometer fields carry data (no [`FLAG_NO_ACCEL`]).
+    pub const fn has_accel(&self) -> bool {
+        self.flags & FLAG_NO_ACCEL == 0
     }
 
     /// The size of each record in bytes: `20 + 16 * sensor_count`.
@@ -223,6 +237,9 @@ impl Header {
         if self.dlpf_cfg > 6 && self.dlpf_cfg != 0xFF {
             return Err(bad("dlpf_cfg", 23, self.dlpf_cfg as u32));
         }
+        if self.flags & !KNOWN_FLAGS != 0 {
+            return Err(bad("flags", 15, self.flags as u32));
+        }
         Ok(())
     }
 
@@ -244,7 +261,7 @@ impl Header {
         b[10..12].copy_from_slice(&header_len.to_le_bytes());
         b[12..14].copy_from_slice(&(self.record_len() as u16).to_le_bytes());
         b[14] = self.sensor_count;
-        b[15] = 0;
+        b[15] = self.flags;
         b[16..20].copy_from_slice(&self.sample_rate_millihz.to_le_bytes());
         b[20..22].copy_from_slice(&self.gyro_full_scale_dps.to_le_bytes());
         b[22] = self.accel_full_scale_g;
@@ -374,6 +391,7 @@ impl Header {
             accel_full_scale_g: bytes[22],
             dlpf_cfg: bytes[23],
             board_id,
+            flags: bytes[15],
         };
         h.validate()?;
         let record_len = u16::from_le_bytes([bytes[12], bytes[13]]) as usize;

@@ -50,7 +50,8 @@ pub mod stream;
 pub mod writer;
 
 pub use header::{
-    EXTENSION_NOTE, Extension, Header, HeaderError, MAX_SENSORS, accel_lsb_per_g, gyro_lsb_per_dps,
+    EXTENSION_NOTE, Extension, FLAG_NO_ACCEL, Header, HeaderError, MAX_SENSORS, accel_lsb_per_g,
+    gyro_lsb_per_dps,
 };
 pub use output::{OutputRecord, RECORD_OUTPUT, check_output};
 #[cfg(feature = "std")]

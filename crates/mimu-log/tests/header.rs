@@ -138,3 +138,26 @@ fn invalid_headers_are_not_written() {
     };
     assert!(h.encode(&[], &mut buf).is_err());
 }
+
+#[test]
+fn the_no_accelerometer_flag_round_trips_and_an_unknown_flag_is_refused() {
+    let mut h = header();
+    assert!(h.has_accel());
+    h.flags |= mimu_log::FLAG_NO_ACCEL;
+    let mut buf = [0u8; 64];
+    h.encode(&[], &mut buf).unwrap();
+    assert_eq!(buf[15], 1);
+    let log = read_bytes(&buf).unwrap();
+    assert_eq!(log.header, h);
+    assert!(!log.header.has_accel());
+    // a bit this version does not define: refused by name and offset (the CRC recomputed)
+    h.flags = 0x82;
+    assert!(h.encode(&[], &mut buf).is_err());
+    let mut b = [0u8; 64];
+    header().encode(&[], &mut b).unwrap();
+    b[15] = 0x82;
+    let crc = mimu_log::crc::crc32(&b[..60]);
+    b[60..64].copy_from_slice(&crc.to_le_bytes());
+    let e = read_bytes(&b).unwrap_err();
+    assert!(format!("{e}").contains("flags"), "{e}");
+}

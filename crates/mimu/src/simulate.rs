@@ -259,14 +259,17 @@ fn log_header(cfg: &ArrayConfig, n: usize) -> Result<mimu_log::Header> {
             mimu_log::MAX_SENSORS
         );
     }
-    Ok(mimu_log::Header::new(
+    // the simulator models the gyros only: the accelerometer fields are zeros, and say so
+    let mut header = mimu_log::Header::new(
         n as u8,
         rate_mhz as u32,
         fs_dps,
         4,
         dlpf_cfg(cfg),
         b"mimu-sim",
-    ))
+    );
+    header.flags |= mimu_log::FLAG_NO_ACCEL;
+    Ok(header)
 }
 
 fn write_binary_log(
