@@ -14,18 +14,27 @@
 //!   it. Bounds are the chi-squared bounds of the point the line goes through.
 //! - [`weighted_fit`]: non-negative weighted least squares of the whole model on sigma^2, weights
 //!   `edf / (2 model^2)` (the chi-squared variance of each point, iterated with the model), by
-//!   Lawson-Hanson NNLS. A term's bounds are the chi-squared bounds at the tau where it is best
-//!   determined: the point maximising `edf_i f_i^2`, f_i the term's share of the model there,
-//!   with `edf_i f_i^2` degrees of freedom (the relative variance of the coefficient from that
-//!   point alone), divided by the reduced chi-squared (Birge ratio) of the fit when that exceeds
-//!   1 - over all points, or over the taus where the term is at least half of the model if that
-//!   is larger - so that a curve the model does not describe within its own bounds widens the
-//!   intervals of the terms read from it; and never narrower than [`MODEL_FLOOR`] (0.1 %, 1 sigma)
-//!   allows for the idealisation of the model.
-//!   Neighbouring taus are strongly correlated, so this single-point interval is an honest width
-//!   where a naive fit covariance would be far too narrow; where the terms share the taus, the
-//!   interval is never narrower than the fit's own coefficient variance with the points of
-//!   [`CORRELATION_SPAN_OCTAVES`] counted as one.
+//!   Lawson-Hanson NNLS.
+//!
+//! The weighted fit's intervals. For its weights and its set of non-zero terms, the fit is linear
+//! in the Allan variances `a` of the points: `c = M a` (with a held filter attenuation, below, `M`
+//! includes the first fit that measured it). So `cov(c) = M Sigma M^T`, and a term's interval is
+//! the chi-squared interval with `e = 2 c_k^2 / var(c_k)` degrees of freedom (`var(c_k) / c_k^2 =
+//! 2 / e` is the relative variance of a chi-squared variance estimate with `e` degrees of
+//! freedom). `Sigma` is the covariance of the Allan variances under the fitted spectrum
+//! ([`crate::covariance`]): neighbouring taus of a 20-per-decade curve are nearly the same
+//! estimate (white rate noise: 0.53 an octave apart, 0.98 at the next grid point; a rate random
+//! walk: 0.89 an octave apart), so a fit that counted them as independent would be several times
+//! too sure; and each point's own variance comes from the same spectrum (at `m` = 1 .. 20
+//! Greenhall's edf, which is exact for long taus, reads up to 17 % high). A curve the model does
+//! not describe widens the intervals: the residuals' chi-squared (each in units of its point's
+//! chi-squared standard deviation) is compared with what it is if the model holds,
+//! `E[chi2] = tr(R Sigma R^T)` for the residuals `r = R a` (not the count of points less terms:
+//! correlated errors leave smooth residuals that the model partly absorbs), and every interval
+//! is widened by `sqrt(chi2 / E[chi2])` when that exceeds 1 (over all points, or over the taus
+//! where the term is at least half of the model if that is larger). On simulated gyros with
+//! known terms (`tests/filtered_truth.rs`) the 68.3 % interval of the ARW holds the truth at close
+//! to its nominal rate, and the 99 % interval on every seed.
 //!
 //! Sensors behind a low-pass filter ([`weighted_fit`]). Nearly every MEMS gyro filters before it
 //! reports (the MPU9150's DLPF, the ADIS16405's Bartlett window). For white rate noise of PSD
@@ -49,17 +58,13 @@
 //!    `1 / (tau f_c)` holds only as a small correction; left free over the longer taus, A
 //!    trades with N and drifts); at most half the points are left out;
 //! 3. reports ([`FitRange`]) the taus used, the taus left out with the reason (how far the
-//!    curve is from the model there), A, the reduced chi-squared, and whether the model
-//!    describes the curve; a misfit widens every interval by the Birge ratio as above.
+//!    curve is from the model there), A, the chi-squared over its expectation, and whether the
+//!    model describes the curve; a misfit widens every interval by the Birge ratio as above.
 use serde::Serialize;
 
 use crate::analysis::Point;
+use crate::covariance::{PowerLawSpectrum, relative_covariance};
 use crate::edf::chi2_bounds;
-
-/// Relative standard uncertainty (1 sigma) allowed on every fitted term for the idealisation of
-/// the IEEE 952 model itself (discrete sampling at the shortest taus, band limits of real noise):
-/// no single point's edf can make a term more certain than 0.1 %.
-pub const MODEL_FLOOR: f64 = 1e-3;
 
 /// sqrt(2 ln 2 / pi) = 0.6643: the flat Allan deviation of bias instability B is 0.664 B.
 pub const BIAS_FACTOR: f64 = 0.664_282_064_346_570_1;
@@ -125,8 +130,8 @@ pub struct LeftOut {
     pub reason: String,
 }
 
-/// Reduced chi-squared above which [`FitRange::model_holds`] is false: the curve departs from
-/// the model by more than twice its own scatter (rms).
+/// [`FitRange::reduced_chi2`] above which [`FitRange::model_holds`] is false: the curve departs
+/// from the model by more than twice its own scatter (rms).
 pub const MISFIT_CHI2: f64 = 4.0;
 
 /// Where the weighted fit holds: the taus it used, the ones it left out and why, and the misfit.
@@ -140,15 +145,17 @@ pub struct FitRange {
     pub points_used: usize,
     /// The taus left out, shortest first.
     pub left_out: Vec<LeftOut>,
-    /// chi^2 / dof of the fit over the taus used (normalised by each point's chi-squared
-    /// standard deviation); the intervals are widened by its square root when it exceeds 1.
+    /// chi^2 of the fit over the taus used (each residual in units of its point's chi-squared
+    /// standard deviation) divided by its expectation if the model holds, `E[chi^2]` under the
+    /// correlated errors of the points (module docs); the intervals are widened by its square
+    /// root when it exceeds 1.
     pub reduced_chi2: f64,
     /// Mean squared normalised residual of the first octave of taus used ([`SHORT_END_CHI2`]).
     pub short_end_chi2: f64,
     /// The filter's attenuation `A` of the fit, `sigma^2 = ... - A / tau^2` \[U^2 s^2\]
     /// (`None` when the tau^-2 coefficient is not negative).
     pub filter_attenuation: Option<f64>,
-    /// Whether the model describes the taus used within their scatter (reduced chi^2 at most
+    /// Whether the model describes the taus used within their scatter (`reduced_chi2` at most
     /// [`MISFIT_CHI2`] and the short end within [`SHORT_END_CHI2`]).
     pub model_holds: bool,
     /// What the reader should know (widened intervals, a short end never described).
@@ -194,8 +201,8 @@ impl FitRange {
         let mut notes = Vec::new();
         if reduced > 1.0 {
             notes.push(format!(
-                "the curve departs from the model by more than its scatter (chi2/dof = {reduced:.2}): \
-                 every interval is widened by sqrt(chi2/dof) = {:.2}",
+                "the curve departs from the model by more than its scatter (chi2/E[chi2] = \
+                 {reduced:.2}): every interval is widened by sqrt(chi2/E[chi2]) = {:.2}",
                 reduced.sqrt()
             ));
         }
@@ -478,15 +485,28 @@ pub fn weighted_fit(points: &[Point], confidence: f64, units: &TermUnits) -> Noi
         });
         return assemble("weighted_fit", units, t);
     }
-    let (start, head_chi2, attenuation) = short_end(&p);
+    let ShortEnd {
+        start,
+        head_chi2,
+        held,
+    } = short_end(&p);
     let used = &p[start..];
-    let sol = solve(used, attenuation);
-    let (chi2, active) = (sol.chi2(), sol.c.iter().filter(|v| **v > 0.0).count());
-    let dof = used.len().saturating_sub(active).max(1) as f64;
+    let sol = solve(used, held.as_ref().map(|h| h.1.c[5]));
+    let chi2 = sol.chi2();
+    let unc = uncertainty(&p, start, held.as_ref(), &sol);
+    // what chi2 is if the model holds (without the covariances: the count of points less terms)
+    let expected = unc.as_ref().map_or_else(
+        || {
+            let active = sol.c.iter().filter(|v| **v > 0.0).count();
+            used.len().saturating_sub(active).max(1) as f64
+        },
+        |u| u.expected_chi2.max(f64::MIN_POSITIVE),
+    );
     // lack of fit (Birge ratio): when the curve departs from the model by more than its own
-    // confidence intervals, every term's interval is widened by sqrt(chi2 / dof)
-    let birge = (chi2 / dof).max(1.0);
-    let terms: [Term; 5] = std::array::from_fn(|k| term(used, &sol, k, birge, confidence, ul[k]));
+    // scatter, every term's interval is widened by sqrt(chi2 / E[chi2])
+    let birge = (chi2 / expected).max(1.0);
+    let terms: [Term; 5] =
+        std::array::from_fn(|k| term(used, &sol, unc.as_ref(), k, birge, confidence, ul[k]));
     let mut out = assemble("weighted_fit", units, terms);
     out.fit_range = Some(FitRange::new(
         points,
@@ -494,7 +514,7 @@ pub fn weighted_fit(points: &[Point], confidence: f64, units: &TermUnits) -> Noi
         start,
         head_chi2,
         &sol,
-        chi2 / dof,
+        chi2 / expected,
     ));
     out
 }
@@ -522,57 +542,6 @@ impl Solution {
         SIGNS[k] * self.c[k] * tau_s.powf(POWERS[k])
     }
 
-    /// The relative variance `var(c_k) / c_k^2` of an active coefficient from the weighted
-    /// least-squares normal matrix of the active columns (`None` if it is singular).
-    fn relative_variance(&self, p: &[Point], k: usize) -> Option<f64> {
-        // a held attenuation was measured from the same curve: its uncertainty counts
-        let cols: Vec<usize> = (0..6).filter(|&j| self.c[j] > 0.0).collect();
-        let at = cols.iter().position(|&j| j == k)?;
-        let n = cols.len();
-        let mut a = vec![vec![0.0; 2 * n]; n];
-        for (i, q) in p.iter().enumerate() {
-            let row: Vec<f64> = cols
-                .iter()
-                .map(|&j| SIGNS[j] * q.tau_s.powf(POWERS[j]) / self.sd[i])
-                .collect();
-            for r in 0..n {
-                for c in 0..n {
-                    a[r][c] += row[r] * row[c];
-                }
-            }
-        }
-        // scale rows and columns to a unit diagonal, then Gauss-Jordan with partial pivoting
-        let d: Vec<f64> = (0..n).map(|r| a[r][r].sqrt()).collect();
-        if d.iter().any(|v| v.is_nan() || *v <= 0.0) {
-            return None;
-        }
-        for r in 0..n {
-            for c in 0..n {
-                a[r][c] /= d[r] * d[c];
-            }
-            a[r][n + r] = 1.0;
-        }
-        for col in 0..n {
-            let piv = (col..n).max_by(|&x, &y| a[x][col].abs().total_cmp(&a[y][col].abs()))?;
-            if a[piv][col].abs() < 1e-12 {
-                return None;
-            }
-            a.swap(col, piv);
-            let v = a[col][col];
-            a[col].iter_mut().for_each(|x| *x /= v);
-            for r in (0..n).filter(|&r| r != col) {
-                let f = a[r][col];
-                if f != 0.0 {
-                    for c in 0..2 * n {
-                        a[r][c] -= f * a[col][c];
-                    }
-                }
-            }
-        }
-        let var = a[at][n + at] / (d[at] * d[at]);
-        Some(var / (self.c[k] * self.c[k]))
-    }
-
     /// Normalised residual of point `i`.
     fn residual(&self, i: usize) -> f64 {
         (self.avar[i] - self.model[i]) / self.sd[i]
@@ -581,6 +550,206 @@ impl Solution {
     fn chi2(&self) -> f64 {
         (0..self.avar.len()).map(|i| self.residual(i).powi(2)).sum()
     }
+}
+
+/// How sure the fit is of its coefficients (module docs, "intervals"): their covariance under
+/// the correlated errors of the Allan variances ([`crate::covariance`]), and what the residuals
+/// show if the model holds ([`uncertainty`]).
+struct Uncertainty {
+    /// Covariance `M Sigma M^T` of the coefficients of [`POWERS`] (zero for inactive ones).
+    cov: [[f64; 6]; 6],
+    /// Expected chi-squared of the normalised residuals, `tr(R Sigma R^T)`.
+    expected_chi2: f64,
+    /// Expected squared normalised residual of each point used, `(R Sigma R^T)_ii`.
+    expected_r2: Vec<f64>,
+}
+
+/// The weighted least-squares map of `sol`'s fit over `p` on the active `cols`: `L` (`cols` x
+/// points) with `c = L a` for the Allan variances `a` at its weights, and the raw design `X`
+/// (points x `cols`, `model = X c`); `None` when the normal matrix is singular.
+fn linear_map(
+    p: &[Point],
+    sol: &Solution,
+    cols: &[usize],
+) -> Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+    let (n, k) = (p.len(), cols.len());
+    let x: Vec<Vec<f64>> = p
+        .iter()
+        .map(|q| {
+            cols.iter()
+                .map(|&j| SIGNS[j] * q.tau_s.powf(POWERS[j]))
+                .collect()
+        })
+        .collect();
+    let w: Vec<f64> = sol.sd.iter().map(|s| 1.0 / (s * s)).collect();
+    let mut b = vec![vec![0.0; k]; k];
+    for (row, wi) in x.iter().zip(&w) {
+        for r in 0..k {
+            for c in 0..k {
+                b[r][c] += wi * row[r] * row[c];
+            }
+        }
+    }
+    let b_inv = invert(b)?;
+    let l = (0..k)
+        .map(|r| {
+            (0..n)
+                .map(|i| w[i] * (0..k).map(|c| b_inv[r][c] * x[i][c]).sum::<f64>())
+                .collect()
+        })
+        .collect();
+    Some((l, x))
+}
+
+/// How sure the fit `sol` over `p[start..]` is of its coefficients ([`Uncertainty`]), `held`
+/// the fit from `p[j0..]` whose attenuation it holds. For fixed weights both fits are linear in
+/// the Allan variances `a` of `p[j0..]`: `A = l1 a` from the first, then
+/// `c = L2 (a2 + A h)` (`h = 1 / tau^2`, `a2` the points used), so `c = M a` and
+/// `cov(c) = M Sigma M^T`, with `Sigma_ij = E_i E_j V_ij`: `E_i` the model's Allan variance at
+/// point `i`, `V` the relative covariance of the overlapping Allan variances under the fitted
+/// spectrum ([`crate::covariance::relative_covariance`]; each point's own variance from the same
+/// spectrum, not from its Greenhall edf, which reads up to 17 % high at `m` = 1 .. 20). The residuals `r = a2 + A h - X2 c` (in units of `sd_i`) are `R a`
+/// too, with `E[r r^T] = R Sigma R^T`. `None` when a normal matrix is singular.
+fn uncertainty(
+    p: &[Point],
+    start: usize,
+    held: Option<&(usize, Solution)>,
+    sol: &Solution,
+) -> Option<Uncertainty> {
+    let from = held.map_or(start, |h| h.0);
+    let all = &p[from..];
+    let used = &p[start..];
+    let (n1, n2, off) = (all.len(), used.len(), start - from);
+    // the held A as a row on a
+    let mut l1 = vec![0.0; n1];
+    if let Some((_, first)) = held {
+        let cols: Vec<usize> = (0..6).filter(|&j| first.c[j] > 0.0).collect();
+        let (l, _) = linear_map(all, first, &cols)?;
+        let at = cols.iter().position(|&j| j == 5)?;
+        l1.clone_from(&l[at]);
+    }
+    let cols: Vec<usize> = (0..5)
+        .filter(|&j| sol.c[j] > 0.0)
+        .chain((held.is_none() && sol.c[5] > 0.0).then_some(5))
+        .collect();
+    let k = cols.len();
+    if k == 0 {
+        return None;
+    }
+    let (l2, x2) = linear_map(used, sol, &cols)?;
+    let h: Vec<f64> = used.iter().map(|q| 1.0 / (q.tau_s * q.tau_s)).collect();
+    // M = [0 | L2] + (L2 h) l1
+    let g: Vec<f64> = (0..k)
+        .map(|r| (0..n2).map(|i| l2[r][i] * h[i]).sum())
+        .collect();
+    let mc: Vec<Vec<f64>> = (0..k)
+        .map(|r| {
+            (0..n1)
+                .map(|j| {
+                    let direct = if j >= off { l2[r][j - off] } else { 0.0 };
+                    direct + g[r] * l1[j]
+                })
+                .collect()
+        })
+        .collect();
+    // R = diag(1/sd2) ([0 | I] + h l1 - X2 M)
+    let mr: Vec<Vec<f64>> = (0..n2)
+        .map(|i| {
+            (0..n1)
+                .map(|j| {
+                    let own = f64::from(u8::from(j == off + i));
+                    let fit: f64 = (0..k).map(|c| x2[i][c] * mc[c][j]).sum();
+                    (own + h[i] * l1[j] - fit) / sol.sd[i]
+                })
+                .collect()
+        })
+        .collect();
+    // Sigma over p[from..]: the relative covariance under the fitted spectrum, at the model
+    // of the fit that covers each point
+    let level: Vec<f64> = (0..n1)
+        .map(|j| match held {
+            Some((_, first)) if j < off => first.model[j],
+            _ => sol.model[j.saturating_sub(off).min(n2 - 1)],
+        })
+        .collect();
+    let tau0_s = all[0].tau_s / all[0].m.max(1) as f64;
+    let spectrum = PowerLawSpectrum {
+        white_phase: sol.c[0],
+        white_rate: sol.c[1],
+        flicker_rate: sol.c[2],
+        rate_walk: sol.c[3],
+        tau0_s,
+    };
+    let ms: Vec<u64> = all.iter().map(|q| q.m).collect();
+    let terms: Vec<u64> = all.iter().map(|q| q.n).collect();
+    let rel = relative_covariance(&spectrum, &ms, &terms);
+    let sigma: Vec<Vec<f64>> = (0..n1)
+        .map(|i| (0..n1).map(|j| rel[i][j] * level[i] * level[j]).collect())
+        .collect();
+    let sandwich = |a: &[Vec<f64>]| {
+        let at: Vec<Vec<f64>> = (0..n1)
+            .map(|j| a.iter().map(|row| row[j]).collect())
+            .collect();
+        matmul(&matmul(a, &sigma), &at)
+    };
+    let v = sandwich(&mc);
+    let mut cov = [[0.0; 6]; 6];
+    for (a, &ja) in cols.iter().enumerate() {
+        for (c, &jc) in cols.iter().enumerate() {
+            cov[ja][jc] = v[a][c];
+        }
+    }
+    let resid = sandwich(&mr);
+    let expected_r2: Vec<f64> = (0..n2).map(|i| resid[i][i].max(0.0)).collect();
+    Some(Uncertainty {
+        cov,
+        expected_chi2: expected_r2.iter().sum(),
+        expected_r2,
+    })
+}
+
+/// `a b` of dense row-major matrices.
+fn matmul(a: &[Vec<f64>], b: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let (n, k, m) = (a.len(), b.len(), b.first().map_or(0, Vec::len));
+    let mut out = vec![vec![0.0; m]; n];
+    for i in 0..n {
+        for t in 0..k {
+            let v = a[i][t];
+            if v != 0.0 {
+                for j in 0..m {
+                    out[i][j] += v * b[t][j];
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The inverse of a symmetric positive matrix of at most [`POWERS`]`.len()` rows: rows and
+/// columns scaled to a unit diagonal, then [`mimu_core::linalg::inverse`] (padded with the
+/// identity); `None` if it is singular.
+fn invert(a: Vec<Vec<f64>>) -> Option<Vec<Vec<f64>>> {
+    const K: usize = POWERS.len();
+    let n = a.len();
+    if n > K {
+        return None;
+    }
+    let d: Vec<f64> = (0..n).map(|r| a[r][r].sqrt()).collect();
+    if d.iter().any(|v| v.is_nan() || *v <= 0.0) {
+        return None;
+    }
+    let mut m = mimu_core::linalg::identity::<f64, K>();
+    for r in 0..n {
+        for c in 0..n {
+            m[r][c] = a[r][c] / (d[r] * d[c]);
+        }
+    }
+    let inv = mimu_core::linalg::inverse(&m)?;
+    Some(
+        (0..n)
+            .map(|r| (0..n).map(|c| inv[r][c] / (d[r] * d[c])).collect())
+            .collect(),
+    )
 }
 
 /// Non-negative weighted least squares of the extended model on `p`, weights iterated with the
@@ -655,7 +824,7 @@ pub const MAX_ATTENUATION_SHARE: f64 = 0.1;
 /// at the first `tau >= tau_j0` where `A / tau^2` is at most [`MAX_ATTENUATION_SHARE`] of the
 /// model (`-A / tau^2` is the first term of an expansion in `1 / (tau f_c)`). Returns the
 /// start, the first octave's mean squared residual at `j0`, and the held `A`.
-fn short_end(p: &[Point]) -> (usize, f64, Option<f64>) {
+fn short_end(p: &[Point]) -> ShortEnd {
     let limit = p.len() / 2;
     let mut best: Option<(usize, f64, Solution)> = None;
     for j in 0..=limit {
@@ -676,37 +845,51 @@ fn short_end(p: &[Point]) -> (usize, f64, Option<f64>) {
         }
     }
     let Some((j0, score, sol)) = best else {
-        return (0, f64::INFINITY, None);
+        return ShortEnd {
+            start: 0,
+            head_chi2: f64::INFINITY,
+            held: None,
+        };
     };
     if sol.c[5] <= 0.0 {
-        return (j0, score, None);
+        return ShortEnd {
+            start: j0,
+            head_chi2: score,
+            held: None,
+        };
     }
     let a = sol.c[5];
     let start = (j0..=limit.max(j0))
         .find(|&j| a / (p[j].tau_s * p[j].tau_s) <= MAX_ATTENUATION_SHARE * sol.at(p[j].tau_s))
         .unwrap_or(limit.max(j0));
-    (start, score, Some(a))
-}
-
-/// Octaves of tau over which Allan variances are counted as one estimate in the fit's
-/// coefficient variances: overlapping Allan variances of white noise an octave apart correlate
-/// by about 1/2, and the correlation falls off slowly (about as the square root of the tau
-/// ratio), so their sum over the curve spans about four octaves.
-pub const CORRELATION_SPAN_OCTAVES: f64 = 4.0;
-
-/// Average number of points per octave of tau in `p` (1 on an octave grid, about 6 at 20 per
-/// decade).
-fn points_per_octave(p: &[Point]) -> f64 {
-    let span = (p[p.len() - 1].tau_s / p[0].tau_s).log2();
-    if span > 0.0 {
-        ((p.len() - 1) as f64 / span).max(1.0)
-    } else {
-        1.0
+    ShortEnd {
+        start,
+        head_chi2: score,
+        held: Some((j0, sol)),
     }
 }
 
+/// Where the fit starts ([`short_end`]).
+struct ShortEnd {
+    /// First point of the fit.
+    start: usize,
+    /// Mean squared normalised residual of the first octave at the first point described.
+    head_chi2: f64,
+    /// With a filter's attenuation: the first point described, `j0 <= start`, and the fit from
+    /// there whose `A` is held.
+    held: Option<(usize, Solution)>,
+}
+
 /// Term `k` (0 = Q .. 4 = R) of a solution, with its interval.
-fn term(p: &[Point], sol: &Solution, k: usize, birge: f64, confidence: f64, unit: &str) -> Term {
+fn term(
+    p: &[Point],
+    sol: &Solution,
+    unc: Option<&Uncertainty>,
+    k: usize,
+    birge: f64,
+    confidence: f64,
+    unit: &str,
+) -> Term {
     let c = &sol.c;
     if c[k] <= 0.0 {
         let reason = if k == 0 && c[5] > 0.0 {
@@ -734,28 +917,26 @@ fn term(p: &[Point], sol: &Solution, k: usize, birge: f64, confidence: f64, unit
             best = (i, e, f);
         }
     }
-    let (i, e, share_best) = best;
-    // the coefficient's own variance from the fit, where the terms share the taus (with the
-    // filter's attenuation above all): Allan variances less than CORRELATION_SPAN apart are
-    // nearly the same estimate, so the weighted least-squares variance is scaled by the number
-    // of points in that span
-    let e = match sol.relative_variance(p, k) {
-        Some(rv) if rv > 0.0 => e.min(2.0 / (rv * points_per_octave(p) * CORRELATION_SPAN_OCTAVES)),
-        _ => e,
+    let (i, e_single, share_best) = best;
+    // degrees of freedom of the coefficient from its variance under the correlated errors
+    // (without it, from the point where it is best determined alone)
+    let e = match unc {
+        Some(u) if u.cov[k][k] > 0.0 => 2.0 * c[k] * c[k] / u.cov[k][k],
+        _ => e_single,
     };
-    // the same ratio over the taus this term dominates (share >= 1/2)
-    let (mut local, mut count) = (0.0, 0usize);
+    // the lack of fit over the taus this term dominates (share >= 1/2), against its expectation
+    let (mut local, mut expected, mut count) = (0.0, 0.0, 0usize);
     for j in (0..p.len()).filter(|&j| share(j) >= 0.5) {
         local += sol.residual(j).powi(2);
+        expected += unc.map_or(1.0, |u| u.expected_r2[j]);
         count += 1;
     }
-    let local = if count >= 3 {
-        (local / count as f64).max(1.0)
+    let local = if count >= 3 && expected > 0.0 {
+        (local / expected).max(1.0)
     } else {
         1.0
     };
-    // plus the model allowance: relative variance of the coefficient 2/e + (2 MODEL_FLOOR)^2
-    let e = 1.0 / (birge.max(local) / e + 2.0 * MODEL_FLOOR * MODEL_FLOOR);
+    let e = e / birge.max(local);
     if share_best < 0.1 || e < 1.0 {
         return Term::missing(
             unit,

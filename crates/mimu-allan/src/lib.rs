@@ -26,6 +26,7 @@
 //! assert!(terms.arw.ci_low.unwrap() < arw && arw < terms.arw.ci_high.unwrap());
 //! ```
 pub mod analysis;
+pub mod covariance;
 pub mod dev;
 pub mod edf;
 mod error;

@@ -247,7 +247,7 @@ pub fn terms_json(n: &NoiseTerms) -> Value {
 fn fit_range_text(s: &mut String, range: &fit::FitRange) {
     let _ = writeln!(
         s,
-        "  fit used {} taus, {} .. {} s (chi2/dof {:.2}{}); left out {}",
+        "  fit used {} taus, {} .. {} s (chi2/E[chi2] {:.2}{}); left out {}",
         range.points_used,
         fmt_tau(range.tau_min_s),
         fmt_tau(range.tau_max_s),
