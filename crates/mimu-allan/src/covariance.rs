@@ -247,7 +247,7 @@ fn finite_record(m: u64, terms: u64) -> f64 {
 /// (module docs; `E[s] = 4 M_m`, `var(s) = 16 I_mm (1 - m / (2K)) / K`).
 ///
 /// For white rate noise this is `2K/3` at `m = 1` exactly (`z_k = y_k+1 - y_k`: `var(z^2) = 8`,
-/// `cov(z_k^2, z_k+1^2) = 2`), where Greenhall's approximation ([`crate::edf`]) reads 17 %
+/// `cov(z_k^2, z_k+1^2) = 2`), where Greenhall's approximation ([`crate::edf()`]) reads 17 %
 /// higher, and it agrees with Greenhall's to 0.1 % from `m` = 100 to `m = K / 10`.
 ///
 /// # Examples

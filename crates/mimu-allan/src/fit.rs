@@ -564,14 +564,13 @@ struct Uncertainty {
     expected_r2: Vec<f64>,
 }
 
+/// A dense row-major matrix.
+type Matrix = Vec<Vec<f64>>;
+
 /// The weighted least-squares map of `sol`'s fit over `p` on the active `cols`: `L` (`cols` x
 /// points) with `c = L a` for the Allan variances `a` at its weights, and the raw design `X`
 /// (points x `cols`, `model = X c`); `None` when the normal matrix is singular.
-fn linear_map(
-    p: &[Point],
-    sol: &Solution,
-    cols: &[usize],
-) -> Option<(Vec<Vec<f64>>, Vec<Vec<f64>>)> {
+fn linear_map(p: &[Point], sol: &Solution, cols: &[usize]) -> Option<(Matrix, Matrix)> {
     let (n, k) = (p.len(), cols.len());
     let x: Vec<Vec<f64>> = p
         .iter()
