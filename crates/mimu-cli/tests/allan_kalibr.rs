@@ -2,7 +2,7 @@
 //! the random walk from the slope line or its upper bound where the fit has none, the channels
 //! and sensors left out named, and no output left behind when one of them cannot be written.
 mod common;
-use common::{mimu, ok, stderr, tmp};
+use common::{mimu, ok, simulate_paper, stderr, tmp};
 
 use std::path::Path;
 
@@ -25,19 +25,7 @@ fn value(y: &str, key: &str) -> f64 {
 }
 
 fn simulate(dir: &Path) -> std::path::PathBuf {
-    let log = dir.join("static.csv");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "120",
-        "--seed",
-        "11",
-        "-o",
-        log.to_str().unwrap(),
-    ]));
-    log
+    simulate_paper(dir, "static.csv", &["--duration", "120", "--seed", "11"])
 }
 
 #[test]

@@ -2,16 +2,13 @@
 //! log's is an error naming both; a gyro unit other than the log's is converted, with a note,
 //! and gives the same result.
 mod common;
-use common::{fuse, mimu, ok, stderr, tmp};
+use common::{calibrate, fuse, mimu, ok, simulate_paper, stderr, tmp};
 
 use std::path::{Path, PathBuf};
 
+/// 4 s of the paper's array at `rate` Hz moving as `profile`.
 fn simulate(dir: &Path, name: &str, rate: &str, profile: &str) -> PathBuf {
-    let log = dir.join(name);
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
+    let args = [
         "--rate",
         rate,
         "--profile",
@@ -20,19 +17,8 @@ fn simulate(dir: &Path, name: &str, rate: &str, profile: &str) -> PathBuf {
         "4",
         "--seed",
         "7",
-        "-o",
-        log.to_str().unwrap(),
-    ]));
-    log
-}
-
-fn calibrate(log: &Path, out: &Path) {
-    ok(&mimu(&[
-        "calibrate",
-        log.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]));
+    ];
+    simulate_paper(dir, name, &args)
 }
 
 /// The numeric rows of a CSV (comments and the header left out).
@@ -54,7 +40,7 @@ fn a_calibration_at_another_rate_is_refused_naming_both_rates() {
     let d = tmp("rate");
     let at_200 = simulate(&d, "s200.csv", "200", "static");
     let calib = d.join("c200.toml");
-    calibrate(&at_200, &calib);
+    ok(&calibrate(&at_200, &calib, &[]));
     let at_100 = simulate(&d, "s100.csv", "100", "sine:1:20:z");
     let out = d.join("fused.csv");
     let o = fuse(&at_100, &calib, &["-o", out.to_str().unwrap()]);
@@ -82,7 +68,11 @@ fn a_deg_per_s_calibration_on_a_rad_per_s_log_is_converted_and_gives_the_same_ou
     let d = tmp("unit");
     let deg = simulate(&d, "deg.csv", "200", "sine:1:20:z");
     let calib = d.join("deg.toml");
-    calibrate(&simulate(&d, "rest.csv", "200", "static"), &calib);
+    ok(&calibrate(
+        &simulate(&d, "rest.csv", "200", "static"),
+        &calib,
+        &[],
+    ));
     // the same log in rad/s, at full precision, without a rate comment (measured from t)
     let to_rad = std::f64::consts::PI / 180.0;
     let text = std::fs::read_to_string(&deg).unwrap();

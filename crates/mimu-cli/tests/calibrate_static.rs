@@ -2,39 +2,17 @@
 //! refused, a log with motion between rests is calibrated from the rests, a window past the end
 //! is an error; `mimu compare` without a truth scores the Allan columns only where at rest.
 mod common;
-use common::{mimu, ok, stderr, tmp};
+use common::{calibrate, mimu, ok, simulate_paper, stderr, tmp};
 
 use std::path::{Path, PathBuf};
 
 /// The paper preset's imu0 ARW (Table 1), deg/sqrt(s).
 const TRUTH_ARW: [f64; 3] = [0.0108, 0.0107, 0.0126];
 
+/// 60 s of the paper's array moving as `profile`.
 fn simulate(dir: &Path, name: &str, profile: &str, seed: &str) -> PathBuf {
-    let log = dir.join(format!("{name}.csv"));
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--profile",
-        profile,
-        "--duration",
-        "60",
-        "--seed",
-        seed,
-        "-o",
-        log.to_str().unwrap(),
-    ]));
-    log
-}
-
-fn calibrate(log: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    let head = [
-        "calibrate",
-        log.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ];
-    mimu(&[&head[..], extra].concat())
+    let args = ["--profile", profile, "--duration", "60", "--seed", seed];
+    simulate_paper(dir, &format!("{name}.csv"), &args)
 }
 
 #[test]

@@ -2,7 +2,7 @@
 //! output is made longer than a pipe buffer (64 KiB), so that it is still writing when the
 //! reader goes away; commands with a short output get a pipe closed before they start.
 mod common;
-use common::{mimu, ok, stderr, tmp};
+use common::{simulate_and_calibrate, stderr, tmp};
 
 use std::io::{BufRead, BufReader};
 use std::path::{Path, PathBuf};
@@ -53,28 +53,8 @@ fn quiet(args: &[&str], child: std::process::Child) {
 
 /// A 60 s simulated static log (`s.csv`, 1.4 MB) and its calibration.
 fn log(dir: &Path) -> (PathBuf, PathBuf) {
-    let s = dir.join("s.csv");
-    let c = dir.join("c.toml");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "60",
-        "--seed",
-        "5",
-        "-o",
-        s.to_str().unwrap(),
-    ]));
-    ok(&mimu(&[
-        "calibrate",
-        s.to_str().unwrap(),
-        "--to-s",
-        "20",
-        "-o",
-        c.to_str().unwrap(),
-    ]));
-    (s, c)
+    let sim = simulate_and_calibrate(dir, &["--duration", "60", "--seed", "5"], &["--to-s", "20"]);
+    (sim.log, sim.calib)
 }
 
 #[test]

@@ -1,7 +1,9 @@
 //! `mimu compare`: every method on simulated static and sine logs with known truth, the robot
 //! logs at rest, and the errors.
 mod common;
-use common::{calibrate_robot, fuse, mimu, ok, robot_data, robot_imus, tmp};
+use common::{
+    calibrate, calibrate_robot, fuse, mimu, ok, robot_data, robot_imus, simulate_paper, tmp,
+};
 
 use std::path::{Path, PathBuf};
 
@@ -14,11 +16,7 @@ const TABLE1_IV: [f64; 3] = [0.0051314, 0.0051575, 0.0051243];
 /// The paper's array sampled ideally (`--dlpf off`): the preset's 42 Hz DLPF would add its
 /// 5.4 ms delay to every method's lag and correlate the samples the std ratios count on.
 fn simulate(dir: &Path, name: &str, profile: &str, duration: &str, seed: &str) -> PathBuf {
-    let log = dir.join(format!("{name}.csv"));
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
+    let args = [
         "--dlpf",
         "off",
         "--profile",
@@ -27,10 +25,8 @@ fn simulate(dir: &Path, name: &str, profile: &str, duration: &str, seed: &str) -
         duration,
         "--seed",
         seed,
-        "-o",
-        log.to_str().unwrap(),
-    ]));
-    log
+    ];
+    simulate_paper(dir, &format!("{name}.csv"), &args)
 }
 
 fn truth_of(log: &Path) -> PathBuf {
@@ -41,12 +37,7 @@ fn truth_of(log: &Path) -> PathBuf {
 fn calibration(dir: &Path) -> PathBuf {
     let log = simulate(dir, "calib-static", "static", "120", "101");
     let calib = dir.join("calib.toml");
-    ok(&mimu(&[
-        "calibrate",
-        log.to_str().unwrap(),
-        "-o",
-        calib.to_str().unwrap(),
-    ]));
+    ok(&calibrate(&log, &calib, &[]));
     calib
 }
 

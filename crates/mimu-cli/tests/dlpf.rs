@@ -2,21 +2,13 @@
 //! default, recorded in the note and the binary log's DLPF_CFG byte), and `mimu allan` saying
 //! which taus its fit used and which it left out behind the filter.
 mod common;
-use common::{mimu, ok, stderr, tmp};
+use common::{calibrate, mimu, ok, simulate_paper, stderr, tmp};
 
+/// 600 s of the paper's array at rest to `out`, with `extra` (the DLPF).
 fn simulate(out: &std::path::Path, extra: &[&str]) {
-    let mut args = vec![
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "600",
-        "--seed",
-        "3",
-    ];
-    args.extend_from_slice(extra);
-    args.extend_from_slice(&["-o", out.to_str().unwrap()]);
-    ok(&mimu(&args));
+    let name = out.file_name().unwrap().to_str().unwrap();
+    let args = [&["--duration", "600", "--seed", "3"][..], extra].concat();
+    simulate_paper(out.parent().unwrap(), name, &args);
 }
 
 #[test]
@@ -105,12 +97,7 @@ fn calibrate_weights_the_fusion_by_the_fit_s_arw_behind_the_dlpf() {
     let csv = d.join("paper.csv");
     simulate(&csv, &["--dlpf", "20"]);
     let calib = d.join("calib.toml");
-    ok(&mimu(&[
-        "calibrate",
-        csv.to_str().unwrap(),
-        "-o",
-        calib.to_str().unwrap(),
-    ]));
+    ok(&calibrate(&csv, &calib, &[]));
     let c = mimu_io::Calibration::read(&calib).unwrap();
     let method = c.arw_method.as_deref().unwrap_or("");
     assert!(method.contains("weighted fit"), "{method}");

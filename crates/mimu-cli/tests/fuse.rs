@@ -1,7 +1,7 @@
 //! `mimu fuse`: simulated arrays with known truth, the real 5-IMU robot logs against the
 //! authors' virtual IMU, and the errors of the issue (non-zero exit, file and line named).
 mod common;
-use common::{calibrate_robot, fuse, mimu, ok, robot_data, stderr, tmp};
+use common::{calibrate, calibrate_robot, fuse, mimu, ok, robot_data, stderr, tmp};
 
 use std::path::Path;
 
@@ -78,13 +78,7 @@ fn fuses_a_simulated_array_to_the_inverse_variance_optimum_and_smooths_it() {
     write_array(&static_log, 24_000, &sigma, &bias, [0.0; 3]);
     write_array(&dynamic_log, 20_000, &sigma, &bias, [10.0, -20.0, 5.0]);
     let calib = dir.join("calib.toml");
-    let o = mimu(&[
-        "calibrate",
-        static_log.to_str().unwrap(),
-        "-o",
-        calib.to_str().unwrap(),
-    ]);
-    ok(&o);
+    ok(&calibrate(&static_log, &calib, &[]));
     let text = std::fs::read_to_string(&calib).unwrap();
     assert!(text.contains("Allan"), "{text}");
     let c = mimu_io::Calibration::read(&calib).unwrap();

@@ -3,7 +3,7 @@
 //! mimu's own array CSV, and an MCAP whose IMUs share epoch stamps round-trips through
 //! `mimu convert` with every message and exact values.
 mod common;
-use common::{McapTopic, data_dir, mimu, ok, robot_data, stderr, tmp, write_imu_mcap};
+use common::{McapTopic, calibrate, data_dir, mimu, ok, robot_data, stderr, tmp, write_imu_mcap};
 
 use std::path::PathBuf;
 
@@ -85,14 +85,7 @@ fn the_authors_virtual_imu_is_a_truth_by_column_names_and_seconds_from_the_start
     let dir = tmp("truth");
     let imu1 = d.join("talbot_ugv_run1_imu1.csv");
     let calib = dir.join("imu1.toml");
-    ok(&mimu(&[
-        "calibrate",
-        imu1.to_str().unwrap(),
-        "--to-s",
-        "2",
-        "-o",
-        calib.to_str().unwrap(),
-    ]));
+    ok(&calibrate(&imu1, &calib, &["--to-s", "2"]));
     let truth = d.join("talbot_ugv_run1_imuv.csv");
     let o = mimu(&[
         "compare",
@@ -266,14 +259,7 @@ fn calibrate_on_a_window_reads_the_rate_from_the_frames_inside_it() {
     std::fs::write(&log, text).unwrap();
     for to_s in ["10", "29.5"] {
         let calib = dir.join(format!("calib-{to_s}.toml"));
-        ok(&mimu(&[
-            "calibrate",
-            log.to_str().unwrap(),
-            "--to-s",
-            to_s,
-            "-o",
-            calib.to_str().unwrap(),
-        ]));
+        ok(&calibrate(&log, &calib, &["--to-s", to_s]));
         let toml = std::fs::read_to_string(&calib).unwrap();
         let rate: f64 = toml
             .lines()

@@ -3,7 +3,7 @@
 //! non-zero exit and every file left byte for byte as it was; two outputs that are one file
 //! are refused too.
 mod common;
-use common::{mimu, ok, stderr, tmp};
+use common::{mimu, ok, simulate_and_calibrate, stderr, tmp};
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -53,24 +53,7 @@ fn setup(name: &str) -> PathBuf {
     for f in ["link.csv", "hard.csv"] {
         std::fs::remove_file(d.join(f)).ok();
     }
-    let s = d.join("s.csv");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "2",
-        "--seed",
-        "3",
-        "-o",
-        s.to_str().unwrap(),
-    ]));
-    ok(&mimu(&[
-        "calibrate",
-        s.to_str().unwrap(),
-        "-o",
-        d.join("c.toml").to_str().unwrap(),
-    ]));
+    let s = simulate_and_calibrate(&d, &["--duration", "2", "--seed", "3"], &[]).log;
     std::fs::write(d.join("p.csv"), "t,a\n0,1\n1,2\n2,3\n").unwrap();
     std::fs::write(
         d.join("sections.json"),

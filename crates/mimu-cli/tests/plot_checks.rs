@@ -2,37 +2,13 @@
 //! overlap), a zoom outside the log, a missing output folder (one line each); and the IMUs'
 //! names in the time plot's legend come from the log.
 mod common;
-use common::{mimu, ok, stderr, tmp};
+use common::{mimu, ok, simulate_and_calibrate, stderr, tmp};
 
 #[test]
 fn plot_errors_are_one_line_each() {
     let dir = tmp("errors");
-    let log = dir.join("s.csv");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "5",
-        "-o",
-        log.to_str().unwrap(),
-    ]));
-    let calib = dir.join("c.toml");
-    ok(&mimu(&[
-        "calibrate",
-        log.to_str().unwrap(),
-        "-o",
-        calib.to_str().unwrap(),
-    ]));
-    let fused = dir.join("f.csv");
-    ok(&mimu(&[
-        "fuse",
-        log.to_str().unwrap(),
-        "--calib",
-        calib.to_str().unwrap(),
-        "-o",
-        fused.to_str().unwrap(),
-    ]));
+    let sim = simulate_and_calibrate(&dir, &["--duration", "5"], &[]);
+    let (log, fused) = (&sim.log, sim.fuse(&dir.join("f.csv"), &[]));
     let png = dir.join("p.png");
     ok(&mimu(&[
         "plot",

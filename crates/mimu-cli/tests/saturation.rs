@@ -2,7 +2,7 @@
 //! +-2000 deg/s clips at 32767 / 16.4 = 1997.99 deg/s (below 99.9 % of 2000), in deg/s and in
 //! rad/s logs, and in a binary log whose header states the full scale; a clean log reports 0.
 mod common;
-use common::{mimu, ok, stderr, tmp};
+use common::{mimu, ok, simulate_paper, stderr, tmp};
 
 use std::path::Path;
 
@@ -86,30 +86,14 @@ fn a_clipped_mpu9150_is_saturated_in_deg_and_rad_per_s_and_a_clean_log_is_not() 
 #[test]
 fn a_simulated_binary_log_clipped_at_its_header_full_scale_is_saturated() {
     let d = tmp("binary");
-    let log = d.join("fast.log");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--profile",
-        "rate:2500:z",
-        "--duration",
-        "1",
-        "-o",
-        log.to_str().unwrap(),
-    ]));
+    let log = simulate_paper(
+        &d,
+        "fast.log",
+        &["--profile", "rate:2500:z", "--duration", "1"],
+    );
     let counts = saturated_counts(&log);
     assert_eq!(counts.len(), 4);
     assert!(counts.iter().all(|&c| c == 200), "{counts:?}");
-    let rest = d.join("rest.log");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "1",
-        "-o",
-        rest.to_str().unwrap(),
-    ]));
+    let rest = simulate_paper(&d, "rest.log", &["--duration", "1"]);
     assert_eq!(saturated_counts(&rest), [0, 0, 0, 0]);
 }

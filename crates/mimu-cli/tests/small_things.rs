@@ -2,41 +2,13 @@
 //! decimals), a 10-sample log in `mimu allan` (deviations, no noise terms), `--rate` in every
 //! command (with `--rate-hz` kept as an alias), negative numbers taken as values.
 mod common;
-use common::{mimu, ok, stderr, tmp};
+use common::{calibrate, mimu, ok, simulate_and_calibrate, simulate_paper, stderr, tmp};
 
 #[test]
 fn smoothed_stamps_start_at_the_log_and_have_fixed_decimals() {
     let dir = tmp("shift");
-    let log = dir.join("static.csv");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "20",
-        "--seed",
-        "7",
-        "-o",
-        log.to_str().unwrap(),
-    ]));
-    let calib = dir.join("calib.toml");
-    ok(&mimu(&[
-        "calibrate",
-        log.to_str().unwrap(),
-        "-o",
-        calib.to_str().unwrap(),
-    ]));
-    let out = dir.join("fused.csv");
-    ok(&mimu(&[
-        "fuse",
-        log.to_str().unwrap(),
-        "--calib",
-        calib.to_str().unwrap(),
-        "--shift",
-        "-14",
-        "-o",
-        out.to_str().unwrap(),
-    ]));
+    let sim = simulate_and_calibrate(&dir, &["--duration", "20", "--seed", "7"], &[]);
+    let out = sim.fuse(&dir.join("fused.csv"), &["--shift", "-14"]);
     let text = std::fs::read_to_string(&out).unwrap();
     let stamps: Vec<&str> = text
         .lines()
@@ -88,18 +60,7 @@ fn a_ten_sample_log_gives_deviations_and_no_noise_terms() {
 #[test]
 fn rate_is_spelled_the_same_everywhere_and_negative_values_parse() {
     let dir = tmp("rate");
-    let log = dir.join("s.csv");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "4",
-        "--rate",
-        "100",
-        "-o",
-        log.to_str().unwrap(),
-    ]));
+    let log = simulate_paper(&dir, "s.csv", &["--duration", "4", "--rate", "100"]);
     for cmd in [
         "info",
         "calibrate",
@@ -116,23 +77,9 @@ fn rate_is_spelled_the_same_everywhere_and_negative_values_parse() {
     }
     // the old spelling still works
     let calib = dir.join("c.toml");
-    ok(&mimu(&[
-        "calibrate",
-        log.to_str().unwrap(),
-        "--rate-hz",
-        "100",
-        "-o",
-        calib.to_str().unwrap(),
-    ]));
+    ok(&calibrate(&log, &calib, &["--rate-hz", "100"]));
     // a negative number reaches the command, which names what is wrong
-    let o = mimu(&[
-        "calibrate",
-        log.to_str().unwrap(),
-        "--rate",
-        "-100",
-        "-o",
-        calib.to_str().unwrap(),
-    ]);
+    let o = calibrate(&log, &calib, &["--rate", "-100"]);
     assert!(!o.status.success());
     assert!(
         stderr(&o).contains("--rate -100 Hz must be positive"),
@@ -145,30 +92,12 @@ fn rate_is_spelled_the_same_everywhere_and_negative_values_parse() {
 fn fuse_says_when_the_horizon_lags_the_motion_and_auto_uses_the_residual_rule() {
     let dir = tmp("horizon");
     let sim = |name: &str, profile: &str| {
-        let log = dir.join(format!("{name}.csv"));
-        ok(&mimu(&[
-            "simulate",
-            "--preset",
-            "paper",
-            "--profile",
-            profile,
-            "--duration",
-            "30",
-            "--seed",
-            "9",
-            "-o",
-            log.to_str().unwrap(),
-        ]));
-        log
+        let args = ["--profile", profile, "--duration", "30", "--seed", "9"];
+        simulate_paper(&dir, &format!("{name}.csv"), &args)
     };
     let rest = sim("rest", "static");
     let calib = dir.join("c.toml");
-    ok(&mimu(&[
-        "calibrate",
-        rest.to_str().unwrap(),
-        "-o",
-        calib.to_str().unwrap(),
-    ]));
+    ok(&calibrate(&rest, &calib, &[]));
     let out = dir.join("f.csv");
     let fuse = |log: &std::path::Path, extra: &[&str]| {
         let head = [

@@ -46,6 +46,50 @@ pub fn fuse(log: &Path, calib: &Path, args: &[&str]) -> Output {
     mimu(&[&head[..], args].concat())
 }
 
+/// `mimu simulate --preset paper ARGS -o DIR/NAME` (the paper's array: profile, duration,
+/// seed, rate and the rest from `args`), checked; the log's path.
+pub fn simulate_paper(dir: &Path, name: &str, args: &[&str]) -> PathBuf {
+    let log = dir.join(name);
+    let head = ["simulate", "--preset", "paper"];
+    let tail = ["-o", log.to_str().unwrap()];
+    ok(&mimu(&[&head[..], args, &tail[..]].concat()));
+    log
+}
+
+/// Runs `mimu calibrate LOG ARGS -o OUT` (not checked: some tests want its error).
+pub fn calibrate(log: &Path, out: &Path, args: &[&str]) -> Output {
+    let head = ["calibrate", log.to_str().unwrap()];
+    let tail = ["-o", out.to_str().unwrap()];
+    mimu(&[&head[..], args, &tail[..]].concat())
+}
+
+/// A simulated log of the paper's array and its calibration.
+pub struct Calibrated {
+    /// The log, `DIR/s.csv`.
+    pub log: PathBuf,
+    /// Its calibration (`mimu calibrate`, stretches at rest), `DIR/c.toml`.
+    pub calib: PathBuf,
+}
+
+impl Calibrated {
+    /// Runs `mimu fuse LOG --calib CALIB ARGS -o OUT` on the log, checked; `OUT`.
+    pub fn fuse(&self, out: &Path, args: &[&str]) -> PathBuf {
+        let tail = ["-o", out.to_str().unwrap()];
+        ok(&fuse(&self.log, &self.calib, &[args, &tail[..]].concat()));
+        out.to_path_buf()
+    }
+}
+
+/// [`simulate_paper`] with `sim_args` to `DIR/s.csv`, then `mimu calibrate` of it with
+/// `calib_args` to `DIR/c.toml`, both checked: the first two steps of simulate -> calibrate ->
+/// fuse ([`Calibrated::fuse`]).
+pub fn simulate_and_calibrate(dir: &Path, sim_args: &[&str], calib_args: &[&str]) -> Calibrated {
+    let log = simulate_paper(dir, "s.csv", sim_args);
+    let calib = dir.join("c.toml");
+    ok(&calibrate(&log, &calib, calib_args));
+    Calibrated { log, calib }
+}
+
 /// The repository's real data sets, `tests/data/` (each with its LICENSE and PROVENANCE).
 pub fn data_dir(set: &str) -> PathBuf {
     let d = Path::new(env!("CARGO_MANIFEST_DIR"))
