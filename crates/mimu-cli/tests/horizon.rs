@@ -1,7 +1,7 @@
 //! `mimu horizon`: the JSON contract of the issue, DESIGN.md's numbers through the command, the
 //! three rules with and without the inputs they need, the plot, and the errors.
 mod common;
-use common::{mimu, ok, tmp};
+use common::{mimu, ok, svg, tmp};
 
 use std::path::Path;
 use std::process::Output;
@@ -155,6 +155,81 @@ fn noise_and_residual_rules_from_a_calibration_and_data() {
     assert!(res < 10, "{res}");
     let svg = std::fs::read_to_string(&plot).unwrap();
     assert!(svg.starts_with("<svg") && svg.contains("horizon N"));
+    check_figure(&svg, &doc["chosen"]);
+}
+
+/// The horizons of `chosen` (the JSON's), each once, with the names of the rules that chose
+/// it (as the figure groups them).
+fn horizons(chosen: &Value) -> Vec<(String, u64)> {
+    let mut out: Vec<(String, u64)> = Vec::new();
+    for rule in ["amplitude", "noise", "residual"] {
+        if let Some(n) = chosen[format!("{rule}_rule")].as_u64() {
+            match out.iter_mut().find(|h| h.1 == n) {
+                Some(h) => h.0.push_str(&format!(", {rule} rule")),
+                None => out.push((format!("{rule} rule"), n)),
+            }
+        }
+    }
+    out
+}
+
+/// What can be checked of the figure without looking at it: every curve and rule is named in
+/// its text, each legend lies outside (below) the data of its panel, and the rules' labels in
+/// the budget panel stand above every curve.
+fn check_figure(svg: &str, chosen: &Value) {
+    let texts = svg::texts(svg);
+    // the curves: polylines of 10 points or more (grid lines, ticks, legend swatches and the
+    // rules' vertical lines have 2, the dashes of the total a few), on the left panel (the
+    // sine, 400 samples) or the right (the budget, 79 horizons)
+    let curves: Vec<Vec<(f64, f64)>> = svg::polylines(svg)
+        .into_iter()
+        .filter(|p| p.len() >= 10)
+        .collect();
+    let half = 700.0;
+    let (left, right): (Vec<_>, Vec<_>) = curves.iter().partition(|c| c[0].0 < half);
+    let hs = horizons(chosen);
+    assert!(hs.len() >= 2, "{chosen}");
+    // the input and one output per horizon; tracking and noise (the total is dashed)
+    assert_eq!(left.len(), 1 + hs.len());
+    assert_eq!(right.len(), 2);
+    let data_left = svg::bbox(left.iter().flat_map(|c| c.iter()));
+    let data_right = svg::bbox(right.iter().flat_map(|c| c.iter()));
+    let mut left_labels = vec!["input".to_string()];
+    left_labels.extend(hs.iter().map(|(r, n)| format!("UFIR K = 1, N = {n} ({r})")));
+    let mut right_labels: Vec<String> = [
+        "tracking error RMS (amplitude / sqrt 2)",
+        "output noise sqrt(NPG R_t)",
+        "predicted total RMS error",
+    ]
+    .map(String::from)
+    .to_vec();
+    right_labels.extend(hs.iter().map(|(r, n)| format!("{r}: N = {n}")));
+    for (labels, data) in [(&left_labels, data_left), (&right_labels, data_right)] {
+        for l in labels {
+            let found: Vec<&svg::Text> = texts.iter().filter(|t| &t.text == l).collect();
+            assert!(!found.is_empty(), "no text {l:?} in the figure");
+            // the legend entry: below the data of its panel, not over it
+            assert!(
+                found.iter().any(|t| t.y > data.3 + 10.0),
+                "{l:?} at {found:?} is not below the data {data:?}"
+            );
+            for t in &found {
+                assert!(
+                    t.y > data.3 + 10.0 || t.y + 14.0 < data.1,
+                    "{l:?} at {t:?} on the data {data:?}"
+                );
+            }
+        }
+    }
+    // each rule's label in the budget panel: above the highest curve
+    for (r, n) in &hs {
+        let label = format!("{r}: N = {n}");
+        let above: Vec<&svg::Text> = texts
+            .iter()
+            .filter(|t| t.text == label && t.x > half && t.y + 14.0 < data_right.1)
+            .collect();
+        assert_eq!(above.len(), 1, "{label:?}: {:?}", data_right);
+    }
 }
 
 #[test]

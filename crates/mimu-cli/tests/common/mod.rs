@@ -5,6 +5,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+pub mod svg;
+
 /// Runs the `mimu` binary with `args` and collects its output.
 pub fn mimu(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_mimu"))

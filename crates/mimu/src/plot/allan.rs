@@ -10,7 +10,7 @@ use plotters::prelude::*;
 use crate::error::Result;
 
 use super::{
-    Axes, Figure, color, dashed, err, key_panel, log_range, log_range_padded, loglog_chart, render,
+    Axes, Figure, color, dashed, err, key_panel, log_range_padded, loglog_chart, render, stroke_px,
 };
 
 /// One channel's curve.
@@ -39,7 +39,7 @@ pub struct Panel {
     pub unit: String,
     /// Indices of its series.
     pub series: Vec<usize>,
-    /// The tau axis \[s\] (decade-rounded).
+    /// The tau axis \[s\], 0.05 decade beyond the taus.
     pub x: (f64, f64),
     /// The deviation axis (its unit), padded around the bands.
     pub y: (f64, f64),
@@ -74,7 +74,8 @@ pub fn panels(series: &[AllanSeries]) -> Vec<Panel> {
     }
     for p in &mut out {
         let pts = || p.series.iter().flat_map(|&k| series[k].points.iter());
-        p.x = log_range(pts().map(|q| q.0));
+        // hugging the taus (a decade-rounded axis leaves a decade empty for tau0 = 0.0098 s)
+        p.x = log_range_padded(pts().map(|q| q.0), 0.05);
         p.y = log_range_padded(pts().flat_map(|q| [q.2, q.3]), 0.15);
     }
     out
@@ -204,13 +205,14 @@ impl AllanFigure<'_> {
                     .map_err(err)?;
             }
             let curve: Vec<(f64, f64)> = s.points.iter().map(|q| (q.0, q.1)).collect();
+            let width = stroke_px(slot, p.series.len());
             if dashed(slot) {
                 chart
-                    .draw_series(DashedLineSeries::new(curve, 10, 4, c.stroke_width(2)))
+                    .draw_series(DashedLineSeries::new(curve, 10, 4, c.stroke_width(width)))
                     .map_err(err)?;
             } else {
                 chart
-                    .draw_series(LineSeries::new(curve, c.stroke_width(2)))
+                    .draw_series(LineSeries::new(curve, c.stroke_width(width)))
                     .map_err(err)?;
             }
             let (t0, t1) = s.fit_taus_s.unwrap_or_else(|| {

@@ -7,6 +7,7 @@ use mimu_core::horizon::Candidate;
 use mimu_core::ufir::polynomial_taps;
 use plotters::coord::Shift;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::error::{Error, Result};
 
@@ -36,6 +37,21 @@ pub fn write(path: &Path, fig: &HorizonFigure) -> Result<()> {
 }
 
 impl HorizonFigure {
+    /// The chosen horizons, each once: the names of the rules that chose it (comma
+    /// separated), N, and the index of the first of them (its colour).
+    fn horizons(&self) -> Vec<(String, usize, usize)> {
+        let mut out: Vec<(String, usize, usize)> = Vec::new();
+        for (k, (name, n)) in self.chosen.iter().enumerate() {
+            if let Some(n) = *n {
+                match out.iter_mut().find(|h| h.1 == n) {
+                    Some(h) => h.0.push_str(&format!(", {name}")),
+                    None => out.push((name.to_string(), n, k)),
+                }
+            }
+        }
+        out
+    }
+
     fn sine_panel<DB: DrawingBackend>(
         &self,
         area: &DrawingArea<DB, Shift>,
@@ -52,17 +68,8 @@ impl HorizonFigure {
                 (t, self.amplitude_dps * (w * t).sin())
             })
             .collect();
-        let mut horizons: Vec<(String, usize)> = Vec::new();
-        for (name, n) in self.chosen {
-            if let Some(n) = n {
-                match horizons.iter_mut().find(|(_, m)| *m == n) {
-                    Some(h) => h.0.push_str(&format!(", {name}")),
-                    None => horizons.push((name.to_string(), n)),
-                }
-            }
-        }
         let mut outputs = Vec::new();
-        for (name, n) in &horizons {
+        for (name, n, rule) in &self.horizons() {
             let mut h = vec![0.0f64; *n];
             polynomial_taps(self.order, 0, &mut h).map_err(|e| Error::invalid(format!("{e}")))?;
             let pts: Vec<(f64, f64)> = (0..=k_end)
@@ -76,13 +83,14 @@ impl HorizonFigure {
                     (t, y)
                 })
                 .collect();
-            outputs.push((format!("UFIR K = {}, N = {n} ({name})", self.order), pts));
+            let label = format!("UFIR K = {}, N = {n} ({name})", self.order);
+            outputs.push((label, rule_color(*rule), pts));
         }
         let y = lin_range(
             input
                 .iter()
                 .map(|p| p.1)
-                .chain(outputs.iter().flat_map(|o| o.1.iter().map(|p| p.1))),
+                .chain(outputs.iter().flat_map(|o| o.2.iter().map(|p| p.1))),
         );
         let title = format!(
             "Input {} deg/s at {f} Hz through the filter",
@@ -104,8 +112,7 @@ impl HorizonFigure {
             .draw_series(LineSeries::new(input, grey.stroke_width(5)))
             .map_err(err)?;
         let mut entries = vec![("input".to_string(), grey, false)];
-        for (k, (label, pts)) in outputs.into_iter().enumerate() {
-            let c = color(k);
+        for (label, c, pts) in outputs {
             chart
                 .draw_series(LineSeries::new(pts, c.stroke_width(2)))
                 .map_err(err)?;
@@ -147,7 +154,11 @@ impl HorizonFigure {
                     .collect(),
             ),
         ];
-        let y = log_range(series.iter().flat_map(|s| s.1.iter().map(|p| p.1)));
+        // padded, so a rule's line at the shortest or longest N stays visible
+        let xr = (n0 / 1.2, n1 * 1.2);
+        let values = || series.iter().flat_map(|s| s.1.iter().map(|p| p.1));
+        let horizons = self.horizons();
+        let y = budget_y_range(values(), horizons.len());
         let title = format!("Error budget over the horizon (K = {})", self.order);
         let mut chart = loglog_chart(
             area,
@@ -156,12 +167,11 @@ impl HorizonFigure {
                 x_desc: "horizon N [samples]",
                 y_desc: "error [deg/s RMS]",
             },
-            // padded, so a rule's line at the shortest or longest N stays visible
-            (n0 / 1.2, n1 * 1.2),
+            xr,
             y,
         )?;
         let mut entries = Vec::new();
-        // tracking wide underneath, the total dashed on top: both visible where they agree
+        // the terms wide underneath, the total dashed on top: each visible where they agree
         for (k, (label, pts)) in series.into_iter().enumerate() {
             if pts.is_empty() {
                 continue;
@@ -175,34 +185,70 @@ impl HorizonFigure {
                 chart
                     .draw_series(LineSeries::new(
                         pts,
-                        c.stroke_width(if k == 0 { 5 } else { 2 }),
+                        c.stroke_width(if k == 0 { 6 } else { 4 }),
                     ))
                     .map_err(err)?;
             }
             entries.push((label.to_string(), c, k == 2));
         }
         let font = ("sans-serif", 14).into_font();
-        for (k, (name, n)) in self.chosen.iter().enumerate() {
-            if let Some(n) = n {
-                let c = color(k + 4);
-                let x = *n as f64;
-                chart
-                    .draw_series(LineSeries::new([(x, y.0), (x, y.1)], c.stroke_width(2)))
-                    .map_err(err)?;
-                // its name at the top of the line, one row per rule so they never overlap
-                let at = y.1 / 10f64.powf(0.06 * (1.0 + k as f64) * (y.1 / y.0).log10());
-                chart
-                    .draw_series(std::iter::once(Text::new(
-                        format!(" {name}: N = {n}"),
-                        (x, at),
-                        font.clone().color(&c),
-                    )))
-                    .map_err(err)?;
-                entries.push((format!("{name}: N = {n}"), c, false));
-            }
+        for (row, (names, n, k)) in horizons.iter().enumerate() {
+            let c = rule_color(*k);
+            let x = *n as f64;
+            chart
+                .draw_series(LineSeries::new([(x, y.0), (x, y.1)], c.stroke_width(2)))
+                .map_err(err)?;
+            // the rules' names beside the top of the line, in the headroom above the curves,
+            // a row per horizon so they never overlap
+            // right of the line, or left of it in the right third, where it would leave the panel
+            let right = (x / xr.0).ln() / (xr.1 / xr.0).ln() < 0.65;
+            let (text, h) = if right {
+                (format!(" {names}: N = {n}"), HPos::Left)
+            } else {
+                (format!("{names}: N = {n} "), HPos::Right)
+            };
+            let style = font.clone().color(&c).pos(Pos::new(h, VPos::Top));
+            chart
+                .draw_series(std::iter::once(Text::new(
+                    text,
+                    (x, label_row_y(y, row)),
+                    style,
+                )))
+                .map_err(err)?;
+            entries.push((format!("{names}: N = {n}"), c, false));
         }
         key_panel(key, &entries)
     }
+}
+
+/// The colour of rule `k`'s horizon, the same in both panels (apart from the budget's curves).
+fn rule_color(k: usize) -> RGBColor {
+    color(k + 4)
+}
+
+/// The share of the error axis' height (in log terms) that each rule's label row takes.
+const LABEL_ROW: f64 = 0.07;
+
+/// The error axis of the budget panel: decade-rounded around the curves' `values`, raised
+/// where needed so that the top `LABEL_ROW` x `rules` (and a little) of its height stays above
+/// every curve for the rules' labels ([`label_row_y`]): no label stands on a curve.
+pub fn budget_y_range(values: impl Iterator<Item = f64>, rules: usize) -> (f64, f64) {
+    let values: Vec<f64> = values.filter(|v| v.is_finite() && *v > 0.0).collect();
+    let (lo, hi) = log_range(values.iter().copied());
+    let top = values.iter().copied().fold(0.0f64, f64::max);
+    if rules == 0 || top <= 0.0 {
+        return (lo, hi);
+    }
+    let free = LABEL_ROW * rules as f64 + 0.03;
+    let decades = (top / lo).log10() / (1.0 - free);
+    (lo, hi.max(lo * 10f64.powf(decades)))
+}
+
+/// Where label row `row` stands on the error axis `y`: the top edge of its text, row 0 at the
+/// top of the axis.
+pub fn label_row_y(y: (f64, f64), row: usize) -> f64 {
+    let decades = (y.1 / y.0).log10();
+    y.1 / 10f64.powf(decades * (0.01 + LABEL_ROW * row as f64))
 }
 
 impl Figure for HorizonFigure {

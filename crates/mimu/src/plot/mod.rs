@@ -8,6 +8,7 @@ use std::path::Path;
 use crate::error::{Error, Result, fail};
 use plotters::chart::MeshStyle;
 use plotters::coord::Shift;
+use plotters::coord::combinators::WithKeyPoints;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
@@ -123,6 +124,22 @@ pub fn dashed(k: usize) -> bool {
     (k / PALETTE.len()) % 2 == 1
 }
 
+/// The stroke width in pixels of series `slot` of `n` drawn in order: from 5 for the first to
+/// 2 for the last, so that a series drawn later on top of an equal one leaves its edges
+/// visible (no curve hidden under another).
+///
+/// # Examples
+/// ```
+/// use mimu::plot::stroke_px;
+/// assert_eq!((0..4).map(|k| stroke_px(k, 4)).collect::<Vec<_>>(), [5, 4, 3, 2]);
+/// assert_eq!((stroke_px(0, 12), stroke_px(11, 12)), (5, 2));
+/// assert_eq!(stroke_px(0, 1), 2);
+/// ```
+pub fn stroke_px(slot: usize, n: usize) -> u32 {
+    let later = n.saturating_sub(1 + slot);
+    2 + (3 * later / n.saturating_sub(1).max(1)) as u32
+}
+
 /// Decade-rounded range of the positive finite values (for log axes); `(1e-3, 1)` if none.
 pub fn log_range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values
@@ -189,8 +206,10 @@ pub fn lin_tick(v: f64, decimals: usize) -> String {
     }
 }
 
+/// A log axis with its ticks bound ([`log_ticks`]): labelled decades, light minor lines.
+pub type LogAxis = WithKeyPoints<LogCoord<f64>>;
 /// A chart with log-log axes.
-pub type LogLogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, LogCoord<f64>>>;
+pub type LogLogChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<LogAxis, LogAxis>>;
 /// A chart with linear axes.
 pub type LinearChart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
@@ -204,25 +223,31 @@ pub struct Axes<'a> {
     pub y_desc: &'a str,
 }
 
-/// Formats a tick value on a log axis as `1e-3`, `1`, `10`, `1e4`; between decades `50`,
-/// `0.2`, `0.025`, `2e-3`.
+/// Formats a tick value on a log axis as `1e-4`, `0.001`, `0.1`, `1`, `10`, `1000`, `1e4`;
+/// between decades `50`, `0.2`, `0.025`, `0.002`, `2e-4` (plain from 0.001 to 9999, powers
+/// of ten outside).
 ///
 /// # Examples
 /// ```
 /// use mimu::plot::log_tick;
-/// assert_eq!(log_tick(1e-3), "1e-3");
+/// assert_eq!(log_tick(1e-4), "1e-4");
+/// assert_eq!(log_tick(1e-3), "0.001");
+/// assert_eq!(log_tick(0.1), "0.1");
+/// assert_eq!(log_tick(1e3), "1000");
+/// assert_eq!(log_tick(1e4), "1e4");
 /// assert_eq!(log_tick(50.0), "50");
 /// assert_eq!(log_tick(0.2), "0.2");
 /// assert_eq!(log_tick(0.025), "0.025");
-/// assert_eq!(log_tick(2e-3), "2e-3");
+/// assert_eq!(log_tick(2e-3), "0.002");
+/// assert_eq!(log_tick(2e-4), "2e-4");
 /// ```
 pub fn log_tick(v: f64) -> String {
     let e = v.log10();
     if (e - e.round()).abs() > 1e-6 {
-        // between decades: two significant digits, plain where short (`50`, `0.2`, `2e-3`)
+        // between decades: two significant digits, plain where short (`50`, `0.2`, `0.002`)
         let k = e.floor() as i32;
         let m = (v / 10f64.powi(k) * 10.0).round() / 10.0;
-        if !(-2..=3).contains(&k) {
+        if !(-3..=3).contains(&k) {
             return format!("{m}e{k}");
         }
         let text = format!("{:.*}", (1 - k).max(0) as usize, m * 10f64.powi(k));
@@ -233,15 +258,111 @@ pub fn log_tick(v: f64) -> String {
         };
     }
     match e.round() as i32 {
-        0 => "1".into(),
-        1 => "10".into(),
-        2 => "100".into(),
+        k @ -3..=3 => format!("{:.*}", (-k).max(0) as usize, 10f64.powi(k)),
         k => format!("1e{k}"),
     }
 }
 
 fn log_tick_of(v: &f64) -> String {
     log_tick(*v)
+}
+
+/// The ticks of a log axis over `[lo, hi]` ([`log_ticks`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LogTicks {
+    /// The labelled ticks, ascending: every decade 10^k in the range; where fewer than three
+    /// decades fall in it, also 2 x 10^k and 5 x 10^k, and where that still gives fewer than
+    /// three, every m x 10^k (m = 2..9).
+    pub major: Vec<f64>,
+    /// The unlabelled minor ticks, ascending: every m x 10^k (m = 2..9) in the range that is
+    /// not labelled.
+    pub minor: Vec<f64>,
+}
+
+/// The ticks of a log axis over `[lo, hi]` (`0 < lo < hi`; ends within 1e-9 relative count
+/// as inside): a labelled tick at every decade, minor ticks at 2..9 times each decade.
+/// Nothing for an empty or non-positive range.
+///
+/// # Examples
+/// ```
+/// use mimu::plot::log_ticks;
+/// let t = log_ticks(0.8, 120.0);
+/// assert_eq!(t.major, [1.0, 10.0, 100.0]);
+/// assert_eq!(t.minor.len(), 2 + 8 + 8); // 0.8, 0.9; 2..9; 20..90
+/// assert!((t.minor[2] - 2.0).abs() < 1e-12 && (t.minor[17] - 90.0).abs() < 1e-9);
+/// // fewer than three decades inside: the 1-2-5 series is labelled
+/// assert_eq!(log_ticks(4.0, 60.0).major.len(), 4); // 5, 10, 20, 50
+/// ```
+pub fn log_ticks(lo: f64, hi: f64) -> LogTicks {
+    let mut t = LogTicks {
+        major: Vec::new(),
+        minor: Vec::new(),
+    };
+    if !(lo.is_finite() && hi.is_finite() && lo > 0.0 && hi > lo) {
+        return t;
+    }
+    let inside = |v: f64| v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9);
+    let (k0, k1) = (lo.log10().floor() as i32, hi.log10().ceil() as i32);
+    // m x 10^k for every k of the range, m = 1..9, ascending
+    let all: Vec<(u32, f64)> = (k0..=k1)
+        .flat_map(|k| (1..=9u32).map(move |m| (m, f64::from(m) * 10f64.powi(k))))
+        .filter(|&(_, v)| inside(v))
+        .collect();
+    let pick = |ms: &[u32]| -> Vec<f64> {
+        all.iter()
+            .filter(|(m, _)| ms.contains(m))
+            .map(|&(_, v)| v)
+            .collect()
+    };
+    t.major = pick(&[1]);
+    if t.major.len() < 3 {
+        t.major = pick(&[1, 2, 5]);
+        if t.major.len() < 3 {
+            t.major = pick(&[1, 2, 3, 4, 5, 6, 7, 8, 9]);
+        }
+    }
+    t.minor = all
+        .iter()
+        .filter(|&&(m, v)| m > 1 && !t.major.contains(&v))
+        .map(|&(_, v)| v)
+        .collect();
+    t
+}
+
+/// A log axis over `[lo, hi]` with `ticks` (from [`log_ticks`]) bound.
+fn log_axis(lo: f64, hi: f64, ticks: &LogTicks) -> LogAxis {
+    (lo..hi)
+        .log_scale()
+        .with_key_points(ticks.major.clone())
+        .with_light_points(ticks.minor.clone())
+}
+
+/// Draws the minor ticks of a log-log chart over `x` and `y` as 3-pixel marks outside its
+/// plotting area, below the x axis and left of the y axis (the labelled ticks are plotters'
+/// own, longer ones); on `area`, the chart's drawing area.
+fn draw_minor_ticks<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    chart: &LogLogChart<'_, DB>,
+    (x, y): ((f64, f64), (f64, f64)),
+    (xt, yt): (&LogTicks, &LogTicks),
+) -> Result<()> {
+    let (bx, by) = area.get_base_pixel();
+    let style = RGBColor(90, 90, 90).stroke_width(1);
+    let at = |p: (f64, f64)| {
+        let (px, py) = chart.backend_coord(&p);
+        (px - bx, py - by)
+    };
+    for &v in &xt.minor {
+        let (px, py) = at((v, y.0));
+        area.draw(&PathElement::new(vec![(px, py), (px, py + 3)], style))
+            .map_err(err)?;
+    }
+    for &v in &yt.minor {
+        let (px, py) = at((x.0, v));
+        area.draw(&PathElement::new(vec![(px - 3, py), (px, py)], style))
+            .map_err(err)?;
+    }
+    Ok(())
 }
 
 /// The shared chart layout: caption, margin and label areas.
@@ -277,20 +398,24 @@ where
         .map_err(err)
 }
 
-/// Builds a log-log chart over `x` and `y` (decade-rounded) with grid, ticks and labels.
+/// Builds a log-log chart over `x` and `y` with grid, ticks and labels: a labelled tick and a
+/// grid line at every decade, minor ticks and light grid lines at 2..9 times each decade
+/// ([`log_ticks`]).
 pub fn loglog_chart<'a, DB: DrawingBackend>(
     area: &'a DrawingArea<DB, Shift>,
     axes: &Axes<'_>,
     x: (f64, f64),
     y: (f64, f64),
 ) -> Result<LogLogChart<'a, DB>> {
+    let (xt, yt) = (log_ticks(x.0, x.1), log_ticks(y.0, y.1));
     let mut chart = chart_builder(area, axes)
-        .build_cartesian_2d((x.0..x.1).log_scale(), (y.0..y.1).log_scale())
+        .build_cartesian_2d(log_axis(x.0, x.1, &xt), log_axis(y.0, y.1, &yt))
         .map_err(err)?;
     let mut mesh = chart.configure_mesh();
     mesh.x_label_formatter(&log_tick_of)
         .y_label_formatter(&log_tick_of);
     draw_mesh(&mut mesh, axes)?;
+    draw_minor_ticks(area, &chart, (x, y), (&xt, &yt))?;
     Ok(chart)
 }
 
@@ -312,30 +437,6 @@ pub fn linear_chart<'a, DB: DrawingBackend>(
     mesh.x_label_formatter(&fx).y_label_formatter(&fy);
     draw_mesh(&mut mesh, axes)?;
     Ok(chart)
-}
-
-/// The legend entry of a line: an 18-pixel stroke in `style`, for `.legend(swatch(style))`.
-pub fn swatch(style: ShapeStyle) -> impl Fn((i32, i32)) -> PathElement<(i32, i32)> {
-    move |(x, y)| PathElement::new(vec![(x, y), (x + 18, y)], style)
-}
-
-/// Draws the legend of a chart in the given corner with the shared style.
-pub fn legend<'a, DB: DrawingBackend + 'a, X, Y>(
-    chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
-    pos: SeriesLabelPosition,
-) -> Result<()>
-where
-    X: Ranged<ValueType = f64> + ValueFormatter<f64>,
-    Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
-{
-    chart
-        .configure_series_labels()
-        .background_style(WHITE.mix(0.9))
-        .border_style(RGBColor(120, 120, 120))
-        .label_font(("sans-serif", 14))
-        .position(pos)
-        .draw()
-        .map_err(err)
 }
 
 /// A legend in an area of its own beside or below the chart (never over the data): a swatch
@@ -387,4 +488,117 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
         }
     }
     lines
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// `v` is `m` x 10^k for an integer k (within 1e-9 relative).
+    fn is_multiple_of_decade(v: f64, m: f64) -> bool {
+        let k = (v / m).log10().round();
+        (v / (m * 10f64.powf(k)) - 1.0).abs() < 1e-9
+    }
+
+    #[test]
+    fn every_decade_is_labelled_and_the_minor_ticks_are_2_to_9_times_each() {
+        for (lo, hi) in [
+            (1e-3, 1e4),
+            (0.83, 720.0),
+            (2e-5, 3e-1),
+            (1.0, 100.0),
+            (0.5, 1.2e3),
+        ] {
+            let t = log_ticks(lo, hi);
+            let (k0, k1) = (lo.log10().ceil() as i32, hi.log10().floor() as i32);
+            let decades: Vec<f64> = (k0..=k1).map(|k| 10f64.powi(k)).collect();
+            assert!(decades.len() >= 3, "{lo}..{hi}");
+            assert_eq!(t.major.len(), decades.len(), "{lo}..{hi}: {:?}", t.major);
+            for (a, b) in t.major.iter().zip(&decades) {
+                assert!((a / b - 1.0).abs() < 1e-12, "{lo}..{hi}: {a} for {b}");
+            }
+            // every m x 10^k inside the range, m = 2..9, once, in order
+            let mut want = Vec::new();
+            for k in (lo.log10().floor() as i32)..=(hi.log10().ceil() as i32) {
+                for m in 2..=9 {
+                    let v = f64::from(m) * 10f64.powi(k);
+                    if v >= lo * (1.0 - 1e-9) && v <= hi * (1.0 + 1e-9) {
+                        want.push(v);
+                    }
+                }
+            }
+            assert_eq!(t.minor.len(), want.len(), "{lo}..{hi}: {:?}", t.minor);
+            for (a, b) in t.minor.iter().zip(&want) {
+                assert!((a / b - 1.0).abs() < 1e-12, "{lo}..{hi}: {a} for {b}");
+            }
+            assert!(t.minor.windows(2).all(|w| w[0] < w[1]));
+        }
+        // 1e-3 .. 1e4: 8 decades, 7 x 8 minor ticks between them
+        let t = log_ticks(1e-3, 1e4);
+        assert_eq!((t.major.len(), t.minor.len()), (8, 56));
+        assert!(t.minor.iter().any(|v| (v / 0.002 - 1.0).abs() < 1e-12));
+        assert!(t.minor.iter().any(|v| (v / 9000.0 - 1.0).abs() < 1e-12));
+    }
+
+    #[test]
+    fn a_range_with_fewer_than_three_decades_labels_the_1_2_5_series_or_every_tick() {
+        // two decades (1, 10): 1, 2, 5, 10, 20, 50 labelled, the other m x 10^k minor
+        let t = log_ticks(0.83, 72.0);
+        assert_eq!(t.major.len(), 6);
+        for (v, m) in t.major.iter().zip([1.0, 2.0, 5.0, 1.0, 2.0, 5.0]) {
+            assert!(is_multiple_of_decade(*v, m), "{v}");
+        }
+        assert_eq!(t.minor.len(), 11); // 0.9, 3, 4, 6..9, 30, 40, 60, 70
+        assert!(t.minor.iter().all(|v| !t.major.contains(v)));
+        // one decade (10) inside: 5, 10, 20, 50 labelled, the rest minor
+        let t = log_ticks(4.0, 60.0);
+        assert_eq!(t.major.len(), 4);
+        for (v, m) in t.major.iter().zip([5.0, 1.0, 2.0, 5.0]) {
+            assert!(is_multiple_of_decade(*v, m), "{v}");
+        }
+        assert_eq!(t.minor.len(), 8); // 4, 6, 7, 8, 9, 30, 40, 60
+        assert!(t.minor.iter().all(|v| !t.major.contains(v)));
+        // no decade, too few of the 1-2-5 series: every m x 10^k
+        let t = log_ticks(2.5, 4.5);
+        assert_eq!(t.major, [3.0, 4.0]);
+        assert!(t.minor.is_empty());
+        let t = log_ticks(0.0021, 0.0049);
+        assert_eq!(t.major.len(), 2); // 3e-3, 4e-3
+        // empty or non-positive ranges give nothing
+        for (lo, hi) in [
+            (0.0, 1.0),
+            (-1.0, 1.0),
+            (5.0, 5.0),
+            (5.0, 1.0),
+            (f64::NAN, 1.0),
+        ] {
+            assert_eq!(
+                log_ticks(lo, hi),
+                LogTicks {
+                    major: vec![],
+                    minor: vec![]
+                }
+            );
+        }
+    }
+
+    #[test]
+    fn decades_read_plainly_from_0_001_to_1000() {
+        let text: Vec<String> = [1e-4, 1e-3, 0.01, 0.1, 1.0, 10.0, 100.0, 1e3, 1e4, 1e5]
+            .iter()
+            .map(|v| log_tick(*v))
+            .collect();
+        assert_eq!(
+            text,
+            [
+                "1e-4", "0.001", "0.01", "0.1", "1", "10", "100", "1000", "1e4", "1e5"
+            ]
+        );
+        assert_eq!(log_tick(2e-3), "0.002");
+        assert_eq!(log_tick(2.5e-3), "0.0025");
+        assert_eq!(log_tick(2e-4), "2e-4");
+        assert_eq!(log_tick(0.03), "0.03");
+        assert_eq!(log_tick(5000.0), "5000");
+        assert_eq!(log_tick(5e4), "5e4");
+    }
 }

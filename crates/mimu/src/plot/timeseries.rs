@@ -12,7 +12,7 @@ use mimu_io::{Location, Reason};
 
 use crate::error::{Result, fail};
 
-use super::{Axes, Figure, color, err, legend, lin_range, linear_chart, render, swatch};
+use super::{Axes, Figure, color, err, key_panel, lin_range, linear_chart, render};
 
 /// Buckets across the full-duration panel.
 pub const BUCKETS: usize = 1400;
@@ -221,7 +221,19 @@ struct TimeSeriesFigure<'a> {
 impl Figure for TimeSeriesFigure<'_> {
     fn draw<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<()> {
         let ts = self.ts;
-        let (top, bottom) = area.split_vertically(560);
+        // the key beside the top panel, never over the data; the zoom keeps the same width
+        let (plots, key) = area.split_horizontally(area.dim_in_pixel().0 as i32 - 260);
+        let (top, bottom) = plots.split_vertically(560);
+        let mut entries: Vec<(String, RGBColor, bool)> = ts
+            .sensors
+            .iter()
+            .enumerate()
+            .map(|(k, line)| (line.label.clone(), color(k + 1), false))
+            .collect();
+        if ts.fused.is_some() {
+            entries.push(("fused".to_string(), BLACK, false));
+        }
+        key_panel(&key, &entries)?;
         let all = ts.sensors.iter().chain(ts.fused.iter());
         let y = lin_range(all.flat_map(|l| {
             l.buckets
@@ -253,9 +265,7 @@ impl Figure for TimeSeriesFigure<'_> {
                     line.means(ts.t0, ts.t1),
                     c.mix(0.6).stroke_width(1),
                 ))
-                .map_err(err)?
-                .label(line.label.clone())
-                .legend(swatch(c.stroke_width(3)));
+                .map_err(err)?;
         }
         if let Some(f) = &ts.fused {
             chart
@@ -263,9 +273,7 @@ impl Figure for TimeSeriesFigure<'_> {
                     f.means(ts.t0, ts.t1),
                     BLACK.stroke_width(2),
                 ))
-                .map_err(err)?
-                .label("fused")
-                .legend(swatch(BLACK.stroke_width(3)));
+                .map_err(err)?;
         }
         // The zoom window, marked on the top panel.
         chart
@@ -274,7 +282,6 @@ impl Figure for TimeSeriesFigure<'_> {
                 RGBColor(120, 120, 120).mix(0.12).filled(),
             )))
             .map_err(err)?;
-        legend(&mut chart, SeriesLabelPosition::UpperRight)?;
 
         let zy = lin_range(
             ts.sensors
@@ -300,20 +307,15 @@ impl Figure for TimeSeriesFigure<'_> {
                 line.zoom.iter().copied(),
                 c.mix(0.6).stroke_width(1),
             ))
-            .map_err(err)?
-            .label(line.label.clone())
-            .legend(swatch(c.stroke_width(3)));
+            .map_err(err)?;
         }
         if let Some(f) = &ts.fused {
             zoom.draw_series(LineSeries::new(
                 f.zoom.iter().copied(),
                 BLACK.stroke_width(2),
             ))
-            .map_err(err)?
-            .label("fused")
-            .legend(swatch(BLACK.stroke_width(3)));
+            .map_err(err)?;
         }
-        legend(&mut zoom, SeriesLabelPosition::UpperRight)?;
         Ok(())
     }
 }
