@@ -1,7 +1,7 @@
 //! `mimu horizon`: the JSON contract of the issue, DESIGN.md's numbers through the command, the
 //! three rules with and without the inputs they need, the plot, and the errors.
 mod common;
-use common::{mimu, ok, svg, tmp};
+use common::{mimu, ok, simulate_paper, svg, tmp};
 
 use std::path::Path;
 use std::process::Output;
@@ -102,21 +102,15 @@ fn noise_and_residual_rules_from_a_calibration_and_data() {
     // N_opt / fs = sqrt(3) ARW / RRW = 0.2 s -> 40 samples
     let rrw = 3f64.sqrt() * 0.01 / 0.2;
     write_calib(&calib, rrw);
-    let data = dir.join("sine.csv");
-    let o = mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
+    let sine = [
         "--profile",
         "sine:0.5:45",
         "--duration",
         "30",
         "--seed",
         "9",
-        "-o",
-        data.to_str().unwrap(),
-    ]);
-    ok(&o);
+    ];
+    let data = simulate_paper(&dir, "sine.csv", &sine);
     let json = dir.join("h.json");
     let plot = dir.join("h.svg");
     let o = mimu(&[
@@ -235,19 +229,7 @@ fn check_figure(svg: &str, chosen: &Value) {
 #[test]
 fn noise_from_a_static_log_is_the_fused_allan_arw() {
     let dir = tmp("static");
-    let log = dir.join("static.csv");
-    let o = mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "200",
-        "--seed",
-        "2",
-        "-o",
-        log.to_str().unwrap(),
-    ]);
-    assert!(o.status.success());
+    let log = simulate_paper(&dir, "static.csv", &["--duration", "200", "--seed", "2"]);
     let o = mimu(&[
         "horizon",
         "--rate",
