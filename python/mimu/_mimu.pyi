@@ -161,6 +161,8 @@ def calibrate(
     static_from_s: Optional[float] = None,
     static_until_s: Optional[float] = None,
     sections: Optional[Dict[str, Tuple[int, int]]] = None,
+    whole_log: bool = False,
+    min_static_s: float = 2.0,
     kalibr: Optional[_Path] = None,
     kalibr_imus: Optional[Sequence[str]] = None,
     kalibr_map: Optional[Dict[str, str]] = None,
@@ -175,7 +177,9 @@ def calibrate(
 ) -> Calibration:
     """``mimu calibrate`` over a log (path or per-IMU paths) or gyro arrays [frames, imus, 3]
     (or [frames, 3]; then rate_hz is needed): bias, ARW (Allan deviation at 1 s), RRW per IMU
-    and axis, rotations from a Kalibr chain; the calibration TOML's content as a dict."""
+    and axis, rotations from a Kalibr chain; the calibration TOML's content as a dict. Only the
+    stretches at rest are used (found by a moving-variance test; a log in motion throughout is a
+    ValueError) unless static_from_s / static_until_s, sections or whole_log=True say which."""
 def read_calibration(path: _Path) -> Calibration:
     """Reads (and checks) a calibration TOML into the dict ``calibrate`` returns."""
 def write_calibration(calibration: Calibration, path: _Path) -> None:

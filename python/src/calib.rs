@@ -12,6 +12,7 @@ use std::path::{Path, PathBuf};
 use mimu::calibrate::{
     CalibrateOptions, KalibrOptions, Section, Selection, calibrate as lib_calibrate,
 };
+use mimu::static_detect::StaticOptions;
 use mimu_io::kalibr::KalibrChain;
 use mimu_io::kalibr_match::Matching;
 use mimu_io::memory::MemoryLog;
@@ -318,6 +319,14 @@ fn sections_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Section>> {
 
 /// Calibrates an IMU array from its static part, as ``mimu calibrate`` does.
 ///
+/// Which samples: by default only the stretches at rest that the moving-variance test of
+/// ``mimu::static_detect`` finds (each window's variance at most 3 times the expected white
+/// noise of every gyroscope channel, and accelerometer channel where the log has them; stretches
+/// of at least ``min_static_s``); the ``source`` of the result says which were used, and a log
+/// with no such stretch is a ValueError ("no stretch at rest ..."). ``static_from_s`` /
+/// ``static_until_s`` or ``sections`` choose the static part instead, and ``whole_log=True``
+/// takes the whole log as it is.
+///
 /// Per IMU and axis: the bias (the mean of the static samples), the angle random walk ARW (the
 /// overlapping Allan deviation at tau = 1 s, eq 25; for less than about 12 s of static data the
 /// sample std / sqrt(rate), and ``arw_method`` says so), the rate random walk RRW (the +1/2
@@ -338,6 +347,12 @@ fn sections_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Section>> {
 ///     Use only the frames from / before these times, s after the first frame.
 /// sections : dict, optional
 ///     Static sections by sample index, ``{name: (start, end)}``, each a segment of its own.
+/// whole_log : bool
+///     Without a window or sections: use the whole log as it is, without looking for the
+///     stretches at rest (``mimu calibrate --whole-log``).
+/// min_static_s : float
+///     The shortest stretch at rest that is used, s (default 2; ``--min-static-s``); only
+///     where the stretches are found.
 /// kalibr : str or os.PathLike, optional
 ///     A Kalibr imu chain (yaml) whose T_i_b give the rotations; its IMUs are matched to the
 ///     log's by topic or file name, by ``kalibr_imus`` (the chain name of each IMU in order) or
@@ -363,10 +378,11 @@ fn sections_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Section>> {
 /// FileNotFoundError, PermissionError, OSError
 ///     A log or chain that cannot be opened or read.
 /// ValueError
-///     Unreadable content, bad arrays (shape, NaN), too few static samples, constant data, a
-///     Kalibr chain that does not match, or a bad option.
+///     Unreadable content, bad arrays (shape, NaN), no stretch at rest (a log in motion
+///     throughout), too few static samples, constant data, a Kalibr chain that does not match,
+///     or a bad option.
 #[pyfunction]
-#[pyo3(signature = (log, *, rate_hz=None, gyro_unit=None, static_from_s=None, static_until_s=None, sections=None, kalibr=None, kalibr_imus=None, kalibr_map=None, kalibr_noise=false, t_s=None, valid=None, imu_names=None, **read_options))]
+#[pyo3(signature = (log, *, rate_hz=None, gyro_unit=None, static_from_s=None, static_until_s=None, sections=None, whole_log=false, min_static_s=2.0, kalibr=None, kalibr_imus=None, kalibr_map=None, kalibr_noise=false, t_s=None, valid=None, imu_names=None, **read_options))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate<'py>(
     py: Python<'py>,
@@ -376,6 +392,8 @@ pub fn calibrate<'py>(
     static_from_s: Option<f64>,
     static_until_s: Option<f64>,
     sections: Option<&Bound<'py, PyAny>>,
+    whole_log: bool,
+    min_static_s: f64,
     kalibr: Option<PathBuf>,
     kalibr_imus: Option<Vec<String>>,
     kalibr_map: Option<std::collections::BTreeMap<String, String>>,
@@ -392,9 +410,24 @@ pub fn calibrate<'py>(
                 Error::value("give sections or static_from_s / static_until_s, not both").into(),
             );
         }
-        (None, None, None) => Selection::All,
+        (None, None, None) if whole_log => Selection::All,
+        (None, None, None) => {
+            if !(min_static_s.is_finite() && min_static_s > 0.0) {
+                return Err(Error::value(format!(
+                    "min_static_s {min_static_s} must be a positive number of seconds"
+                ))
+                .into());
+            }
+            Selection::Detect(StaticOptions {
+                min_segment_s: min_static_s,
+                ..StaticOptions::default()
+            })
+        }
         (None, from_s, to_s) => Selection::Window { from_s, to_s },
     };
+    if whole_log && sections.is_some() {
+        return Err(Error::value("give sections or whole_log, not both").into());
+    }
     for (name, v) in [
         ("static_from_s", static_from_s),
         ("static_until_s", static_until_s),

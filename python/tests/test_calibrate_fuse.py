@@ -80,9 +80,55 @@ def test_calibrate_takes_one_imu_as_frames_by_3_and_a_static_window():
     one = mimu.calibrate(sim.gyro[:, 1, :], rate_hz=200.0, static_until_s=60.0)
     assert len(one["imu"]) == 1 and one["imu"][0]["samples"] == 12_000
     np.testing.assert_allclose(one["imu"][0]["bias"], PAPER_BIAS[1], atol=0.01)
-    # the whole log (with the turn) gives a bias of about 90 * 3/4 deg/s on z
-    whole = mimu.calibrate(sim.gyro[:, 1, :], rate_hz=200.0)
+    # the whole log taken as it is (with the turn) gives a bias of about 90 * 3/4 deg/s on z
+    whole = mimu.calibrate(sim.gyro[:, 1, :], rate_hz=200.0, whole_log=True)
     assert whole["imu"][0]["bias"][2] > 60.0
+    # by default only the stretch at rest is used: the first 60 s, not the sine after it (a
+    # turn at a constant rate passes the moving-variance test, gyroscopes alone cannot tell it
+    # from rest)
+    moving = mimu.simulate(120.0, seed=2, profile="seq:static@60,sine:0.5:45@60")
+    found = mimu.calibrate(moving.gyro[:, 1, :], rate_hz=200.0)
+    assert 10_000 <= found["imu"][0]["samples"] <= 12_000, found["imu"][0]["samples"]
+    np.testing.assert_allclose(found["imu"][0]["bias"], PAPER_BIAS[1], atol=0.01)
+    assert "found at rest by the moving-variance test" in found["source"]
+
+
+def test_calibrate_finds_the_stretches_at_rest_as_the_cli_does(tmp_path):
+    # at rest, a 0.5 Hz sine, at rest again: both commands use the two rests and agree
+    sim = mimu.simulate(60.0, seed=2, profile="seq:static@20,sine:0.5:45@20,static@20")
+    csv = tmp_path / "mixed.csv"
+    sim.to_csv(csv)
+    mine = mimu.calibrate(str(csv))
+    out = tmp_path / "cli.toml"
+    cli_ok("calibrate", csv, "-o", out)
+    assert mine == mimu.read_calibration(out)
+    assert "2 segment(s)" in mine["source"], mine["source"]
+    for i, imu in enumerate(mine["imu"]):
+        assert imu["samples"] <= 8_000
+        np.testing.assert_allclose(imu["bias"], PAPER_BIAS[i], atol=0.02)
+    # the shortest stretch kept: 25 s leaves none of the 20 s rests
+    with pytest.raises(ValueError, match="no stretch at rest of at least 25 s"):
+        mimu.calibrate(str(csv), min_static_s=25.0)
+
+
+def test_a_log_in_motion_throughout_is_refused_with_the_cli_message(tmp_path):
+    sim = mimu.simulate(60.0, seed=1, profile="sine:0.5:45")
+    csv = tmp_path / "sine.csv"
+    sim.to_csv(csv)
+    with pytest.raises(ValueError) as e:
+        mimu.calibrate(str(csv))
+    assert "no stretch at rest" in str(e.value)
+    r = cli("calibrate", csv, "-o", tmp_path / "c.toml")
+    assert r.returncode != 0 and str(e.value) in r.stderr, (str(e.value), r.stderr)
+    # arrays too
+    with pytest.raises(ValueError, match="no stretch at rest"):
+        mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz)
+    # taken whole, as it is: an ARW orders of magnitude above the truth (0.0126 on z)
+    whole = mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz, whole_log=True)
+    assert whole["imu"][0]["arw"][2] > 100 * PAPER_ARW[0][2]
+    # an explicit window is used as it is, as with --to-s
+    window = mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz, static_until_s=30.0)
+    assert window["imu"][0]["samples"] == 6_000
 
 
 def test_calibrate_of_a_file_equals_the_arrays_and_the_cli(rest_then_motion, tmp_path):
@@ -358,6 +404,11 @@ def test_bad_calibrations_and_options():
         mimu.calibrate(g, rate_hz=100.0, sections={"a": (0, 10)}, static_from_s=1.0)
     with pytest.raises(ValueError, match="section 'a' is empty"):
         mimu.calibrate(g, rate_hz=100.0, sections={"a": (10, 10)})
+    with pytest.raises(ValueError, match="sections or whole_log, not both"):
+        mimu.calibrate(g, rate_hz=100.0, sections={"a": (0, 10)}, whole_log=True)
+    for bad in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValueError, match="min_static_s .* must be a positive number"):
+            mimu.calibrate(g, rate_hz=100.0, min_static_s=bad)
     with pytest.raises(ValueError, match="rate_hz -1 Hz must be a positive number"):
         mimu.fuse(g, good_calibration(2), rate_hz=-1.0)
 
