@@ -40,6 +40,7 @@ fn config(
         kalman: Default::default(),
         fault_tolerant,
         log_rate_hz,
+        stamp_error_s: 0.0,
     })
 }
 

@@ -97,7 +97,7 @@ fn fault_tolerant_fuse_reports_and_survives_faults() {
         "{err}"
     );
     assert!(
-        err.contains("fault: imu 3 axis z excluded (dead) at sample 1403"),
+        err.contains("fault: imu 3 axis z excluded (dead) at sample 1439"),
         "{err}"
     );
     let ev = std::fs::read_to_string(&events).unwrap();

@@ -1,7 +1,8 @@
 //! Puts several unaligned single-IMU streams on one uniform time grid.
 //!
 //! Grid: `t_k = t_0 + k / rate_hz`, with `t_0` the latest first stamp of all streams; it ends where
-//! the first stream ends. At each `t_k`, IMU `i` is linearly interpolated between its two samples
+//! the first stream ends, unless another stream goes on for more than 1 s after that: then the
+//! stream that ended stopped early (a dead sensor) and is invalid at every later grid point. At each `t_k`, IMU `i` is linearly interpolated between its two samples
 //! around `t_k` if they are at most `max_gap_s` apart (`resampled`); a sample exactly on `t_k` is
 //! taken as it is (`exact`); otherwise the IMU is marked invalid at `t_k` (`invalid`), never
 //! invented. Input samples that never bracket a grid point are counted as `dropped`.
@@ -13,6 +14,10 @@ use crate::frame::{AccelUnit, Format, Frame, FrameReader, GyroUnit, LogMeta, Rea
 use crate::per_imu::{ImuSample, SampleStream};
 use crate::stream_stats::StreamStats;
 
+/// A stream that ends while another goes on for longer than this \[s\] stopped early: it is
+/// marked invalid for the rest of the grid instead of ending it.
+const DEAD_AFTER_S: f64 = 1.0;
+
 /// Samples used to measure the rate when none is given.
 const RATE_PROBE: usize = 1024;
 
@@ -22,6 +27,8 @@ struct Lane {
     prev: Option<(ImuSample, bool)>,
     next: Option<ImuSample>,
     ended: bool,
+    /// The stream stopped while others went on: invalid for the rest of the grid.
+    dead: bool,
     factor: f64,
     tally: StreamStats,
 }
@@ -41,6 +48,23 @@ impl Lane {
         Ok(s)
     }
 
+    /// Whether the stream has a sample later than `t_ns` (reading ahead into `buffered`).
+    fn reaches(&mut self, t_ns: i64) -> Result<bool> {
+        loop {
+            let last = self.buffered.back().or(self.next.as_ref()).map(|s| s.t_ns);
+            if last.is_some_and(|t| t > t_ns) {
+                return Ok(true);
+            }
+            if self.ended {
+                return Ok(false);
+            }
+            match self.read()? {
+                Some(s) => self.buffered.push_back(s),
+                None => self.ended = true,
+            }
+        }
+    }
+
     /// The next sample of the stream, counted and in the grid's gyro unit.
     fn read(&mut self) -> Result<Option<ImuSample>> {
         let mut s = self.stream.next_sample()?;
@@ -51,6 +75,10 @@ impl Lane {
         Ok(s)
     }
 }
+
+/// How [`GridReader`]'s time note ([`LogMeta::time_note`]) begins: the readings were
+/// interpolated onto the grid from unaligned stamps.
+pub const GRID_NOTE_PREFIX: &str = "the IMUs do not share stamps";
 
 /// A [`FrameReader`] over several per-IMU streams put on a common grid.
 pub struct GridReader {
@@ -86,6 +114,7 @@ impl GridReader {
                 prev: None,
                 next: None,
                 ended: false,
+                dead: false,
             })
             .collect();
         let mut rates = Vec::new();
@@ -134,7 +163,7 @@ impl GridReader {
             nominal_rate_hz: Some(rate_hz),
             imu_names: lanes.iter().map(|l| l.stream.name().to_string()).collect(),
             time_note: Some(format!(
-                "the IMUs do not share stamps: put on a common grid at {rate_hz:.6} Hz from the latest first stamp (interpolated within {:.3} ms, invalid beyond)",
+                "{GRID_NOTE_PREFIX}: put on a common grid at {rate_hz:.6} Hz from the latest first stamp (interpolated within {:.3} ms, invalid beyond)",
                 max_gap_ns * 1e-6
             )),
             notes: Vec::new(),
@@ -264,6 +293,12 @@ impl GridReader {
             frame.accel.clear();
         }
         for i in 0..n {
+            if self.lanes[i].dead {
+                frame.valid[i] = false;
+                frame.gyro[i] = [0.0; 3];
+                self.stats.invalid += 1;
+                continue;
+            }
             let lane = &mut self.lanes[i];
             // Advance until prev <= t < next.
             loop {
@@ -311,9 +346,26 @@ impl GridReader {
                 continue;
             }
             let Some(next) = lane.next else {
-                // This stream has ended: the grid ends here.
-                self.finish()?;
-                return Ok(false);
+                // This stream has ended. If another one goes on for more than
+                // DEAD_AFTER_S, this one stopped early (a dead sensor): it is invalid from here
+                // on and the grid goes on; else the log ends here.
+                let horizon = t_ns.saturating_add((DEAD_AFTER_S * 1e9) as i64);
+                let mut others = false;
+                for j in (0..n).filter(|&j| j != i) {
+                    if !self.lanes[j].dead && self.lanes[j].reaches(horizon)? {
+                        others = true;
+                        break;
+                    }
+                }
+                if !others {
+                    self.finish()?;
+                    return Ok(false);
+                }
+                self.lanes[i].dead = true;
+                frame.valid[i] = false;
+                frame.gyro[i] = [0.0; 3];
+                self.stats.invalid += 1;
+                continue;
             };
             let gap = next.t_ns as f64 - prev.t_ns as f64;
             if gap <= self.max_gap_ns {

@@ -55,14 +55,16 @@ pub struct FaultSummary {
 }
 
 impl FaultStage {
-    /// The stage for `sensors` (bias, rotation, R_i in the log's unit) at `rate_hz`. `method`
-    /// must be `mmse-ufir` or `mmse`.
+    /// The stage for `sensors` (bias, rotation, R_i in the log's unit) at `rate_hz`, with the
+    /// readings' time-alignment error `stamp_error_s` (see [`FaultConfig::stamp_error_s`]).
+    /// `method` must be `mmse-ufir` or `mmse`.
     pub fn new(
         method: Method,
         filter: PolyConfig,
         sensors: &[SensorCalib<f64>],
         rate_hz: f64,
         unit: GyroUnit,
+        stamp_error_s: f64,
     ) -> Result<Self> {
         let filters = match method {
             Method::MmseUfir => {
@@ -79,6 +81,7 @@ impl FaultStage {
         };
         let mut cfg = FaultConfig::new(rate_hz);
         cfg.saturation_dps *= GyroUnit::DegPerS.factor_to(unit);
+        cfg.stamp_error_s = stamp_error_s;
         let var: Vec<[f64; 3]> = sensors.iter().map(|s| s.variance_dps2).collect();
         let fuser = Box::new(
             FaultTolerantFuser::new(&var, cfg)

@@ -19,6 +19,7 @@
 //!     kalman: Default::default(),
 //!     fault_tolerant: false,
 //!     log_rate_hz: Some(200.0),
+//!     stamp_error_s: 0.0,
 //! };
 //! let mut p = Pipeline::new(&calib, 2, GyroUnit::DegPerS, &config).unwrap();
 //! let mut frame = Frame { t_ns: 0, gyro: vec![[10.5, 1.0, 2.0]; 2], accel: vec![], valid: vec![true; 2] };
@@ -93,6 +94,10 @@ pub struct PipelineConfig {
     /// [`crate::calib_check::RATE_TOLERANCE`] of the calibration's `rate_hz`; `None` takes the
     /// calibration's rate.
     pub log_rate_hz: Option<f64>,
+    /// The time-alignment error of the readings \[s\] for the fault detector
+    /// ([`mimu_core::fault::FaultConfig::stamp_error_s`]): 0 when the IMUs share stamps, half
+    /// the grid period when their readings were interpolated onto a common grid.
+    pub stamp_error_s: f64,
 }
 
 /// The pipeline's output over a whole log ([`Pipeline::run`]).
@@ -181,6 +186,7 @@ impl Pipeline {
                 &sensors,
                 calib.rate_hz,
                 unit,
+                config.stamp_error_s,
             )?),
             false => None,
         };
@@ -336,6 +342,7 @@ mod tests {
             kalman: KalmanTuning::default(),
             fault_tolerant: false,
             log_rate_hz: None,
+            stamp_error_s: 0.0,
         }
     }
 

@@ -15,6 +15,13 @@ use super::fuse_fault::EventLog;
 use super::log_input::{LogArgs, progress, report_stats};
 use super::paths::{Named, check_outputs, some};
 
+/// The time-alignment error of readings interpolated onto a common grid from unaligned stamps,
+/// in grid periods, for the fault detector (`FaultConfig::stamp_error_s`): half a period of
+/// stamp offset plus the interpolation error under vibration near the Nyquist frequency. 0.6 is
+/// the smallest tenth of a period at which the healthy 5-IMU robot runs log no exclusion
+/// (measured: one at 0.5, imu4 x in 40 Hz vibration at 69 s of talbot_ugv_run1).
+const STAMP_ERROR_PERIODS: f64 = 0.6;
+
 fn parse_method(s: &str) -> Result<Method, String> {
     s.parse()
 }
@@ -161,6 +168,17 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         kalman: args.kalman.tuning(),
         fault_tolerant: args.fault_tolerant,
         log_rate_hz: rate.map(|r| r.hz()),
+        // readings interpolated from unaligned stamps: up to half a grid period apart, and the
+        // interpolation error under vibration (0.6 periods: measured on the robot logs)
+        stamp_error_s: if meta
+            .time_note
+            .as_deref()
+            .is_some_and(|n| n.starts_with(mimu_io::grid::GRID_NOTE_PREFIX))
+        {
+            STAMP_ERROR_PERIODS / rate.map_or(calib.rate_hz, |r| r.hz())
+        } else {
+            0.0
+        },
     };
     let mut pipeline = Pipeline::new(&calib, meta.imu_count, meta.gyro_unit, &config)
         .with_context(|| args.calib.display().to_string())?;

@@ -75,11 +75,18 @@ struct Channel<T, const W: usize> {
     y: [T; W],
     /// Normalised leave-one-out residuals, NaN where none.
     u: [T; W],
+    /// The inverse residual std `1 / sqrt(V_i + V_-i)` of each slot (NaN where none).
+    q: [T; W],
     sum_u: T,
     sum_u2: T,
+    sum_uq: T,
+    sum_qq: T,
     n_u: usize,
     last_y: T,
     run: u32,
+    /// The range of the fused output since the current run of identical values began.
+    run_lo: T,
+    run_hi: T,
     dead: u32,
     included: bool,
     kind: Option<FaultKind>,
@@ -100,11 +107,16 @@ impl<T: Real, const W: usize> Channel<T, W> {
         Self {
             y: [T::nan(); W],
             u: [T::nan(); W],
+            q: [T::nan(); W],
             sum_u: T::zero(),
             sum_u2: T::zero(),
+            sum_uq: T::zero(),
+            sum_qq: T::zero(),
             n_u: 0,
             last_y: T::nan(),
             run: 0,
+            run_lo: T::nan(),
+            run_hi: T::nan(),
             dead: 0,
             included: true,
             kind: None,
@@ -121,36 +133,66 @@ impl<T: Real, const W: usize> Channel<T, W> {
     }
 
     /// Writes slot `slot` (dropping the value it held from the sums).
-    fn put(&mut self, slot: usize, y: T, u: T) {
+    fn put(&mut self, slot: usize, y: T, u: T, q: T) {
         let old = self.u[slot];
         if old.is_finite() {
+            let oq = self.q[slot];
             self.sum_u = self.sum_u - old;
             self.sum_u2 = self.sum_u2 - old * old;
+            self.sum_uq = self.sum_uq - old * oq;
+            self.sum_qq = self.sum_qq - oq * oq;
             self.n_u -= 1;
         }
         self.y[slot] = y;
         self.u[slot] = u;
+        self.q[slot] = q;
         if u.is_finite() {
             self.sum_u = self.sum_u + u;
             self.sum_u2 = self.sum_u2 + u * u;
+            self.sum_uq = self.sum_uq + u * q;
+            self.sum_qq = self.sum_qq + q * q;
             self.n_u += 1;
+        }
+    }
+
+    /// The mean statistic `T_mean = (sum u q)^2 / sum q^2` of the window (the weighted mean
+    /// residual over its standard error; `(sum u)^2 / n` when the variances are equal).
+    fn t_mean(&self) -> T {
+        if self.sum_qq > T::zero() {
+            self.sum_uq * self.sum_uq / self.sum_qq
+        } else {
+            T::zero()
         }
     }
 
     /// Recomputes the window sums exactly (drops accumulated rounding).
     fn refresh(&mut self) {
         let (mut s, mut s2, mut n) = (T::zero(), T::zero(), 0usize);
-        for &u in &self.u {
+        let (mut suq, mut sqq) = (T::zero(), T::zero());
+        for (&u, &q) in self.u.iter().zip(&self.q) {
             if u.is_finite() {
                 s = s + u;
                 s2 = s2 + u * u;
+                suq = suq + u * q;
+                sqq = sqq + q * q;
                 n += 1;
             }
         }
         self.sum_u = s;
         self.sum_u2 = s2;
+        self.sum_uq = suq;
+        self.sum_qq = sqq;
         self.n_u = n;
     }
+}
+
+/// The learned relative model of one sensor: `y_i - z_-i ~ Theta_i z_-i` (relative scale and
+/// misalignment against the raw leave-one-out consensus), by recursive least squares with one
+/// covariance P for the three body axes (they share the regressor).
+#[derive(Clone, Copy, Debug)]
+struct Relative<T> {
+    theta: [[T; 3]; 3],
+    p: [[T; 3]; 3],
 }
 
 /// The fault-tolerant MMSE fuser for up to `S` sensors with a test window of `W` samples.
@@ -176,7 +218,7 @@ impl<T: Real, const W: usize> Channel<T, W> {
 /// }
 /// let ev = dead_event.unwrap();
 /// assert_eq!((ev.sensor, ev.kind, ev.action), (3, FaultKind::Dead, FaultAction::Excluded));
-/// assert_eq!(ev.sample, 53); // after dead_samples = 4 missing samples
+/// assert_eq!(ev.sample, 69); // after dead_samples = 20 missing samples (0.2 s)
 /// assert!(!ft.status(3, 0).unwrap().included);
 /// ```
 #[derive(Clone, Debug)]
@@ -196,6 +238,21 @@ pub struct FaultTolerantFuser<T, const S: usize, const W: usize> {
     cls_z: T,
     saturation: T,
     events: [[[Option<FaultEvent>; 2]; 3]; S],
+    /// The common disagreement variance per axis as of each slot, `E_a + (tau |d omega/dt|)^2`.
+    extra: [[T; W]; 3],
+    /// The smoothed squared robust spread of the corrected readings per axis.
+    spread2: [T; 3],
+    /// The common disagreement variance E_a per axis.
+    common: [T; 3],
+    /// The last fused output (NaN before the first).
+    z_prev: [T; 3],
+    rel: [Relative<T>; S],
+    /// The stamp-error term `tau^2 rate^2` (`tau` = [`FaultConfig::stamp_error_s`]).
+    tau2_rate2: T,
+    /// The prior variance of each relative-model coefficient.
+    p0: T,
+    /// The forgetting factor of the relative model.
+    lambda: T,
 }
 
 impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
@@ -239,6 +296,25 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             cls_z: lit(normal_upper_quantile(0.5e-3)),
             saturation: lit(cfg.saturation_dps),
             events: [[[None; 2]; 3]; S],
+            extra: [[T::zero(); W]; 3],
+            spread2: [T::nan(); 3],
+            common: [T::zero(); 3],
+            z_prev: [T::nan(); 3],
+            rel: [Relative {
+                theta: [[T::zero(); 3]; 3],
+                p: core::array::from_fn(|r| {
+                    core::array::from_fn(|c| {
+                        if r == c {
+                            lit(cfg.relative_prior * cfg.relative_prior)
+                        } else {
+                            T::zero()
+                        }
+                    })
+                }),
+            }; S],
+            tau2_rate2: lit((cfg.stamp_error_s * cfg.rate_hz) * (cfg.stamp_error_s * cfg.rate_hz)),
+            p0: lit(cfg.relative_prior * cfg.relative_prior),
+            lambda: lit(1.0 - 1.0 / (cfg.relative_memory_s * cfg.rate_hz).max(1.0)),
         })
     }
 
@@ -301,8 +377,25 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             variance: [T::infinity(); 3],
             used: [0; 3],
         };
+        let mut usable = [[false; 3]; S];
+        let mut gross = [[None; 3]; S];
         for a in 0..3 {
-            self.axis(a, slot, rates, valid, &mut out);
+            self.raw_checks(a, rates, valid, &mut usable, &mut gross);
+        }
+        let (consensus, corrected) = self.correct(rates, &usable);
+        self.stamp_term(slot, &corrected, &usable);
+        let mut calm = true;
+        for a in 0..3 {
+            calm &= self.axis(a, slot, &corrected, &usable, &gross, &mut out);
+        }
+        self.update_common(&corrected, &usable);
+        if calm {
+            self.learn_relative(rates, &consensus, &usable, slot);
+        }
+        for a in 0..3 {
+            if out.used[a] > 0 {
+                self.z_prev[a] = out.rate[a];
+            }
         }
         self.head = (self.head + 1) % W;
         self.filled = (self.filled + 1).min(W);
@@ -331,6 +424,12 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         });
     }
 
+    /// The variance V_i of channel `c` of axis `a` in `slot`: its own R_i plus the common
+    /// disagreement of that slot.
+    fn v(&self, c: &Channel<T, W>, a: usize, slot: usize) -> T {
+        c.r_eff + self.extra[a][slot]
+    }
+
     /// Sum of weights and weighted readings over the included sensors with a usable value
     /// in `slot`, leaving out `skip`.
     fn sums_at(&self, a: usize, slot: usize, skip: usize) -> (T, T) {
@@ -338,7 +437,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         for (j, c) in self.ch[..self.n].iter().enumerate() {
             let c = &c[a];
             if j != skip && c.included && c.y[slot].is_finite() {
-                let w = c.r_eff.recip();
+                let w = self.v(c, a, slot).recip();
                 sw = sw + w;
                 swy = swy + w * c.y[slot];
             }
@@ -357,70 +456,85 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                 let (sw, swy) = self.sums_at(a, slot, j);
                 let c = &self.ch[j][a];
                 let y = c.y[slot];
-                let u = if y.is_finite() && sw > T::zero() {
-                    (y - swy / sw) / (c.r_eff + sw.recip()).sqrt()
+                let (u, q) = if y.is_finite() && sw > T::zero() {
+                    let q = (self.v(c, a, slot) + sw.recip()).sqrt().recip();
+                    ((y - swy / sw) * q, q)
                 } else {
-                    T::nan()
+                    (T::nan(), T::nan())
                 };
                 self.ch[j][a].u[slot] = u;
+                self.ch[j][a].q[slot] = q;
             }
             self.ch[j][a].refresh();
         }
     }
 
-    fn gross(&self, c: &Channel<T, W>, ok: bool, sat: bool) -> Option<FaultKind> {
+    fn gross(&self, c: &Channel<T, W>, a: usize, ok: bool, sat: bool) -> Option<FaultKind> {
         if c.dead >= self.cfg.dead_samples {
             Some(FaultKind::Dead)
         } else if sat {
             Some(FaultKind::Saturation)
-        } else if ok && c.run + 1 >= self.cfg.stuck_samples {
+        } else if ok && c.run + 1 >= self.cfg.stuck_samples && c.run_hi - c.run_lo > c.r_cal.sqrt()
+        {
             Some(FaultKind::Stuck)
         } else {
             None
         }
     }
 
-    fn axis(
+    /// Raw checks of axis `a` (dead, saturation, stuck) and the exclusions they cause.
+    fn raw_checks(
         &mut self,
         a: usize,
-        slot: usize,
         rates: &[[T; 3]],
         valid: &[[bool; 3]],
-        out: &mut Fused<T>,
+        usable: &mut [[bool; 3]; S],
+        gross: &mut [[Option<FaultKind>; 3]; S],
     ) {
         let n = self.n;
         let k = self.sample;
-        let mut usable = [false; S];
-        let mut gross = [None; S];
-        // 1. raw checks
+        let z = self.z_prev[a];
         for i in 0..n {
             let y = rates[i][a];
             let ok = valid[i][a] && y.is_finite();
             let c = &mut self.ch[i][a];
             c.dead = if ok { 0 } else { c.dead.saturating_add(1) };
-            c.run = if ok && y == c.last_y {
-                c.run.saturating_add(1)
+            if ok && y == c.last_y {
+                c.run = c.run.saturating_add(1);
+                if z.is_finite() {
+                    c.run_lo = if c.run_lo.is_finite() {
+                        c.run_lo.min(z)
+                    } else {
+                        z
+                    };
+                    c.run_hi = if c.run_hi.is_finite() {
+                        c.run_hi.max(z)
+                    } else {
+                        z
+                    };
+                }
             } else {
-                0
-            };
+                c.run = 0;
+                c.run_lo = z;
+                c.run_hi = z;
+            }
             if ok {
                 c.last_y = y;
             }
             let sat = ok && y.abs() >= self.saturation;
-            usable[i] = ok && !sat;
-            gross[i] = self.gross(&self.ch[i][a], ok, sat);
+            usable[i][a] = ok && !sat;
+            gross[i][a] = self.gross(&self.ch[i][a], a, ok, sat);
         }
         // A frozen output is a fault only while some other sensor's output moves (identical
         // quantized readings on every sensor are the truth seen through a coarse quantizer).
-        let moving = |j: usize| usable[j] && self.ch[j][a].run + 1 < self.cfg.stuck_samples;
+        let moving = |j: usize| usable[j][a] && self.ch[j][a].run + 1 < self.cfg.stuck_samples;
         for i in 0..n {
-            if gross[i] == Some(FaultKind::Stuck) && !(0..n).any(|j| j != i && moving(j)) {
-                gross[i] = None;
+            if gross[i][a] == Some(FaultKind::Stuck) && !(0..n).any(|j| j != i && moving(j)) {
+                gross[i][a] = None;
             }
         }
-        // 2. raw faults exclude at once
         for i in 0..n {
-            if let Some(kind) = gross[i]
+            if let Some(kind) = gross[i][a]
                 && self.ch[i][a].included
             {
                 let c = &mut self.ch[i][a];
@@ -433,38 +547,133 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                 self.recompute_axis(a, i);
             }
         }
+    }
+
+    /// The raw leave-one-out consensus `z_-i` of every sensor (included, usable others,
+    /// weights `1 / (R_j + E_a)`; NaN where none) and the corrected readings
+    /// `y_i - Theta_i z_-i` (the learned relative model; missing consensus axes count as 0).
+    #[allow(clippy::type_complexity)]
+    fn correct(&self, rates: &[[T; 3]], usable: &[[bool; 3]; S]) -> ([[T; 3]; S], [[T; 3]; S]) {
+        let n = self.n;
+        let mut zr = [[T::nan(); 3]; S];
+        for a in 0..3 {
+            let (mut sw, mut swy) = (T::zero(), T::zero());
+            let mut w = [T::zero(); S];
+            for i in 0..n {
+                let c = &self.ch[i][a];
+                if c.included && usable[i][a] {
+                    w[i] = (c.r_eff + self.common[a]).recip();
+                    sw = sw + w[i];
+                    swy = swy + w[i] * rates[i][a];
+                }
+            }
+            for i in 0..n {
+                let so = sw - w[i];
+                if so > T::zero() {
+                    zr[i][a] = (swy - w[i] * rates[i][a]) / so;
+                }
+            }
+        }
+        let mut yh = [[T::nan(); 3]; S];
+        for i in 0..n {
+            let th = &self.rel[i].theta;
+            for a in 0..3 {
+                let mut c = T::zero();
+                for b in 0..3 {
+                    if zr[i][b].is_finite() {
+                        c = c + th[a][b] * zr[i][b];
+                    }
+                }
+                yh[i][a] = rates[i][a] - c;
+            }
+        }
+        (zr, yh)
+    }
+
+    /// The common disagreement of this frame, per axis into `extra[a][slot]`:
+    /// `E_a + tau^2 |d omega / dt|^2`, the rate of change from a preliminary fusion of the
+    /// corrected readings and the last output.
+    fn stamp_term(&mut self, slot: usize, yh: &[[T; 3]; S], usable: &[[bool; 3]; S]) {
+        let mut d2 = T::zero();
+        if self.tau2_rate2 > T::zero() {
+            for a in 0..3 {
+                let (mut sw, mut swy) = (T::zero(), T::zero());
+                for i in 0..self.n {
+                    let c = &self.ch[i][a];
+                    if c.included && usable[i][a] {
+                        let w = (c.r_eff + self.common[a]).recip();
+                        sw = sw + w;
+                        swy = swy + w * yh[i][a];
+                    }
+                }
+                let z = self.z_prev[a];
+                if sw > T::zero() && z.is_finite() {
+                    let d = swy / sw - z;
+                    d2 = d2 + d * d;
+                }
+            }
+        }
+        for a in 0..3 {
+            self.extra[a][slot] = self.common[a] + self.tau2_rate2 * d2;
+        }
+    }
+
+    /// One axis: residuals, tests, isolation, classification, readmission, the fused sample
+    /// and the variance adaptation. Returns whether no included sensor of the axis alarms
+    /// (and no residual exceeds 5 sigma): the relative model learns only then.
+    fn axis(
+        &mut self,
+        a: usize,
+        slot: usize,
+        rates: &[[T; 3]; S],
+        usable: &[[bool; 3]; S],
+        gross: &[[Option<FaultKind>; 3]; S],
+        out: &mut Fused<T>,
+    ) -> bool {
+        let n = self.n;
+        let k = self.sample;
+        let mut calm = true;
+        let usable: [bool; S] = core::array::from_fn(|i| usable[i][a]);
+        let gross: [Option<FaultKind>; S] = core::array::from_fn(|i| gross[i][a]);
+        let extra = self.extra[a][slot];
         // 3. leave-one-out residuals, pushed into the windows
         let (mut sw, mut swy) = (T::zero(), T::zero());
         for i in 0..n {
             let c = &self.ch[i][a];
             if c.included && usable[i] {
-                let w = c.r_eff.recip();
+                let w = (c.r_eff + extra).recip();
                 sw = sw + w;
                 swy = swy + w * rates[i][a];
             }
         }
+        let five: T = lit(5.0);
         for i in 0..n {
             let y = rates[i][a];
             let c = &mut self.ch[i][a];
+            let vi = c.r_eff + extra;
             let wi = if c.included && usable[i] {
-                c.r_eff.recip()
+                vi.recip()
             } else {
                 T::zero()
             };
             let sw_o = sw - wi;
-            let mut u = T::nan();
+            let (mut u, mut q) = (T::nan(), T::nan());
             if usable[i] && sw_o > T::zero() && sw_o.is_finite() {
                 let r = y - (swy - wi * y) / sw_o;
                 let r_o = sw_o.recip();
-                u = r / (c.r_eff + r_o).sqrt();
+                q = (vi + r_o).sqrt().recip();
+                u = r * q;
+                if c.included && u.abs() > five {
+                    calm = false;
+                }
                 if gross[i].is_none() && u.is_finite() {
                     c.blk_n += 1;
                     c.blk_s = c.blk_s + r;
                     c.blk_s2 = c.blk_s2 + r * r;
-                    c.blk_ro = c.blk_ro + r_o;
+                    c.blk_ro = c.blk_ro + r_o + extra;
                 }
             }
-            c.put(slot, if usable[i] { y } else { T::nan() }, u);
+            c.put(slot, if usable[i] { y } else { T::nan() }, u, q);
             if let Some(p) = c.pending.as_mut() {
                 p.push(u);
             }
@@ -484,13 +693,13 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                     continue;
                 }
                 let nu = c.n_u;
-                let t_mean = c.sum_u * c.sum_u / count::<T>(nu);
-                let ratio = (t_mean / self.thr_mean).max(c.sum_u2 / self.thr_var[nu - 1]);
+                let ratio = (c.t_mean() / self.thr_mean).max(c.sum_u2 / self.thr_var[nu - 1]);
                 if ratio > T::one() && worst.is_none_or(|(_, r)| ratio > r) {
                     worst = Some((i, ratio));
                 }
             }
             if worst.is_some() {
+                calm = false;
                 self.isolate(a, n_in, &gross, &usable);
             }
         }
@@ -518,7 +727,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             let clean = gross[i].is_none()
                 && usable[i]
                 && nu >= half
-                && c.sum_u * c.sum_u / count::<T>(nu) < self.lo_mean
+                && c.t_mean() < self.lo_mean
                 && c.sum_u2 < self.lo_var[nu - 1];
             let c = &mut self.ch[i][a];
             c.clean = if clean { c.clean.saturating_add(1) } else { 0 };
@@ -542,7 +751,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                     c.included
                 };
                 if take && usable[i] {
-                    let w = c.r_eff.recip();
+                    let w = (c.r_eff + extra).recip();
                     sw = sw + w;
                     swy = swy + w * rates[i][a];
                     used += 1;
@@ -581,6 +790,117 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             c.blk_s2 = T::zero();
             c.blk_ro = T::zero();
         }
+        calm
+    }
+
+    /// The common disagreement E_a: the squared robust spread of the corrected readings of
+    /// the included, usable sensors (`MAD^2 (1.4826 c_m)^2`, m sensors), smoothed, minus their
+    /// mean R (never below 0).
+    fn update_common(&mut self, yh: &[[T; 3]; S], usable: &[[bool; 3]; S]) {
+        let g: T = lit(COMMON_GAIN);
+        for a in 0..3 {
+            let mut v = [T::zero(); S];
+            let (mut m, mut r_sum) = (0usize, T::zero());
+            for i in 0..self.n {
+                let c = &self.ch[i][a];
+                if c.included && usable[i][a] && yh[i][a].is_finite() {
+                    v[m] = yh[i][a];
+                    r_sum = r_sum + c.r_eff;
+                    m += 1;
+                }
+            }
+            if m < 2 {
+                continue;
+            }
+            let med = median(&mut v[..m]);
+            for x in &mut v[..m] {
+                *x = (*x - med).abs();
+            }
+            let mad = median(&mut v[..m]) * lit(1.482_602_218_505_602);
+            let s2 = mad * mad * lit(mad2_consistency(m));
+            let e = &mut self.spread2[a];
+            *e = if e.is_finite() {
+                *e + g * (s2 - *e)
+            } else {
+                s2
+            };
+            let floor = lit::<T>(COMMON_FLOOR) * r_sum / count::<T>(m);
+            self.common[a] = (*e - floor).max(T::zero());
+        }
+    }
+
+    /// One recursive least-squares step of every sensor's relative model with the raw
+    /// readings and the raw leave-one-out consensus (`z_-i` on all three axes needed),
+    /// `P <- (P - K phi^T P) / lambda`, each variance capped at the prior's.
+    fn learn_relative(
+        &mut self,
+        rates: &[[T; 3]],
+        zr: &[[T; 3]; S],
+        usable: &[[bool; 3]; S],
+        slot: usize,
+    ) {
+        if self.p0 <= T::zero() {
+            return;
+        }
+        let lam = self.lambda;
+        let excite: T = lit(RELATIVE_EXCITATION * RELATIVE_EXCITATION);
+        for i in 0..self.n {
+            let raw = zr[i];
+            if !(0..3).all(|a| raw[a].is_finite() && usable[i][a] && self.ch[i][a].included) {
+                continue;
+            }
+            let q = [0, 1, 2].map(|a| self.ch[i][a].q[slot]);
+            if !q.iter().all(|q| q.is_finite()) {
+                continue;
+            }
+            // Only the consensus axes well above their noise enter the regressor: noise in a
+            // regressor biases its coefficient toward -1 (errors in variables).
+            let phi = [0, 1, 2].map(|b| {
+                if raw[b] * raw[b] * q[b] * q[b] > excite {
+                    raw[b]
+                } else {
+                    T::zero()
+                }
+            });
+            if phi.iter().all(|&p| p == T::zero()) {
+                continue;
+            }
+            // the mean residual variance of the three axes
+            let v =
+                ((q[0] * q[0]).recip() + (q[1] * q[1]).recip() + (q[2] * q[2]).recip()) / lit(3.0);
+            let rel = &mut self.rel[i];
+            let mut pp = [T::zero(); 3];
+            for r in 0..3 {
+                pp[r] = rel.p[r][0] * phi[0] + rel.p[r][1] * phi[1] + rel.p[r][2] * phi[2];
+            }
+            let den = v + phi[0] * pp[0] + phi[1] * pp[1] + phi[2] * pp[2];
+            if !(den > T::zero()) {
+                continue;
+            }
+            let kg = [pp[0] / den, pp[1] / den, pp[2] / den];
+            for a in 0..3 {
+                let th = rel.theta[a];
+                let e = rates[i][a] - raw[a] - (th[0] * phi[0] + th[1] * phi[1] + th[2] * phi[2]);
+                for b in 0..3 {
+                    rel.theta[a][b] = th[b] + kg[b] * e;
+                }
+            }
+            for r in 0..3 {
+                for c in 0..3 {
+                    rel.p[r][c] = (rel.p[r][c] - kg[r] * pp[c]) / lam;
+                }
+            }
+            // Cap the variances at the prior (D P D with D diagonal keeps P positive definite).
+            for r in 0..3 {
+                if rel.p[r][r] > self.p0 {
+                    let d = (self.p0 / rel.p[r][r]).sqrt();
+                    for c in 0..3 {
+                        rel.p[r][c] = rel.p[r][c] * d;
+                        rel.p[c][r] = rel.p[c][r] * d;
+                    }
+                }
+            }
+        }
     }
 
     /// The included sensors of axis `a` as a bit mask.
@@ -600,7 +920,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             for j in 0..self.n {
                 let ch = &self.ch[j][a];
                 if mask & (1 << j) != 0 && ch.y[slot].is_finite() {
-                    let w = ch.r_eff.recip();
+                    let w = self.v(ch, a, slot).recip();
                     sw = sw + w;
                     swy = swy + w * ch.y[slot];
                     m += 1;
@@ -614,7 +934,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                 let ch = &self.ch[j][a];
                 if mask & (1 << j) != 0 && ch.y[slot].is_finite() {
                     let d = ch.y[slot] - z;
-                    c = c + d * d / ch.r_eff;
+                    c = c + d * d / self.v(ch, a, slot);
                 }
             }
             dof += m - 1;
@@ -729,6 +1049,55 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             return FaultKind::Step;
         }
         FaultKind::Transient
+    }
+}
+
+/// Gain of the exponential smoothing of the squared robust spread per frame (1/8: a time
+/// constant of 8 frames, so the common disagreement follows the onset of vibration within a few
+/// samples; unbiased, unlike a fast-rise slow-fall filter, which settles on a high quantile).
+const COMMON_GAIN: f64 = 0.125;
+/// The smoothed spread counts as common disagreement only above this multiple of the sensors'
+/// mean variance: on white noise it stays below (its relative std is about 0.4), so sensors that
+/// agree as calibrated keep their calibrated tolerance.
+const COMMON_FLOOR: f64 = 2.0;
+
+/// `1 / E[(1.4826 MAD_m)^2]` for m standard normal values: makes the squared MAD of m sensors
+/// an unbiased variance estimate. Monte Carlo, 4e5 draws per m (seeded); m >= 10 uses 1 (the
+/// asymptotic consistency, off by under 4 %).
+fn mad2_consistency(m: usize) -> f64 {
+    match m {
+        2 => 0.906,
+        3 => 1.316,
+        4 => 1.397,
+        5 => 1.105,
+        6 => 1.160,
+        7 => 1.055,
+        8 => 1.090,
+        9 => 1.036,
+        _ => 1.0,
+    }
+}
+
+/// A consensus axis enters the relative model's regressor only above this many residual
+/// standard deviations (the errors-in-variables bias of its coefficient is then under 1 %).
+const RELATIVE_EXCITATION: f64 = 10.0;
+
+/// The median of `v` (sorted in place; the mean of the middle two for an even count).
+fn median<T: Real>(v: &mut [T]) -> T {
+    for i in 1..v.len() {
+        let mut j = i;
+        while j > 0 && v[j - 1] > v[j] {
+            v.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let m = v.len();
+    if m == 0 {
+        T::nan()
+    } else if m % 2 == 1 {
+        v[m / 2]
+    } else {
+        (v[m / 2 - 1] + v[m / 2]) / (T::one() + T::one())
     }
 }
 

@@ -6,22 +6,89 @@
 //! [`FaultTolerantFuser`] wraps the MMSE fuser (eqs 8-9, per axis) with a detector that leaves
 //! such a sensor out and reports every decision as a [`FaultEvent`].
 //!
-//! # Detection (per sensor i, body axis a, sample k)
+//! # The disagreement model of a real array in motion
 //!
-//! Leave-one-out residual against the fusion of the *other* included sensors, with its predicted
-//! variance (inverse-variance weights w_j = 1/R_j, eqs 8-9 over j != i):
+//! Simulated white noise is not what real arrays show in motion. Measured on the 5-IMU robot
+//! logs (`tests/data/multi-imu-5-robot`, readings interpolated onto a common grid from
+//! unaligned stamps at 104 Hz): the healthy sensors' leave-one-out residuals are 0.0004 rad/s
+//! at rest but 0.003-0.09 rad/s in motion, against a calibrated 0.005 rad/s per sample. Their
+//! rms grows with the angular acceleration (about `1.1 ms |d omega/dt|` on the walking run),
+//! hardly with the rate; on the driving run, 40 Hz vibration near the Nyquist frequency makes
+//! one sensor, sampled at another phase, differ by up to 0.09 rad/s; and each sensor keeps a
+//! relative scale and misalignment of up to a few percent after the chain's rotation. The
+//! detector models each of these, none of them as a tolerance growing with the rate (which
+//! would hide a bias step on a turning array):
+//!
+//! 1. A learned relative model per sensor i: `y_i - z~_-i ~ Theta_i z~_-i`, Theta_i a 3x3
+//!    matrix (relative scale and misalignment), z~_-i the raw leave-one-out consensus on all
+//!    three axes (the uncorrected readings of the others, weights below). Recursive least
+//!    squares with one 3x3 covariance P_i for the three axes (they share the regressor
+//!    phi = z~_-i) and noise v = the mean predicted residual variance of the three axes:
+//!
+//!    ```text
+//!    K = P phi / (v + phi^T P phi)       Theta_a <- Theta_a + K^T (y_a - z~_a - Theta_a phi)
+//!    P <- (P - K phi^T P) / lambda,      P_0 = sigma_theta^2 I,   P_bb <= sigma_theta^2
+//!    ```
+//!
+//!    (`sigma_theta` = [`FaultConfig::relative_prior`], `lambda = 1 - 1/(T rate)` with T =
+//!    [`FaultConfig::relative_memory_s`]; a variance above the prior's is scaled back, row and
+//!    column, which keeps P positive definite and stops wind-up without excitation). Only the consensus axes above 10 residual standard deviations enter
+//!    phi (the others are set to 0): noise in a regressor would bias its coefficient toward -1
+//!    (errors in variables; under 1 % at that level). The model learns only in frames where no included sensor alarms and
+//!    no residual exceeds 5 sigma, so a fault cannot teach the detector to accept it. The tests
+//!    and the fusion use the corrected readings `y^_i = y_i - Theta_i z~_-i`; since the
+//!    relative coefficients of the sensors sum to about zero, the fused rate is about that of
+//!    the raw readings.
+//! 2. A common disagreement variance E_a per axis from the robust spread of the corrected
+//!    readings of the m included sensors, which a single faulty sensor hardly moves:
+//!
+//!    ```text
+//!    s_k^2 = (1.4826 MAD_k)^2 c_m,     S_a <- S_a + g (s_k^2 - S_a)  (g = 1/8)
+//!    E_a = max(0, S_a - 2 mean_i R_i)
+//!    ```
+//!
+//!    (c_m makes `(1.4826 MAD)^2` of m normal values unbiased; the median of 3 or more is
+//!    robust to one outlier; the floor of twice the sensors' variance keeps E at 0 on white
+//!    noise, where S fluctuates by about 40 %.)
+//! 3. A time-alignment term `(tau |d omega/dt|)^2`, tau = [`FaultConfig::stamp_error_s`] (0
+//!    for sensors sampled together, as on the firmware; half the grid period for readings
+//!    interpolated from unaligned stamps), with `|d omega/dt|` the norm over the three axes of
+//!    the change of the fused rate (a preliminary fusion of this frame's corrected readings
+//!    minus the last output, times the rate): vibration on one axis shifts the interpolation
+//!    error of every axis.
+//!
+//! Each sensor's per-sample variance at sample k is then
 //!
 //! ```text
-//! z_-i = sum_{j != i} w_j y_j / sum_{j != i} w_j       R_-i = 1 / sum_{j != i} w_j
-//! r_i  = y_i - z_-i,      Var r_i = R_i + R_-i,        u_i = r_i / sqrt(R_i + R_-i)  ~ N(0, 1)
+//! V_i,k = R_i + X_a,k,      X_a,k = E_a,k + tau^2 |d omega/dt|_k^2
+//! ```
+//!
+//! with R_i its own adapted variance (below); X is kept per slot of the window, so the
+//! windows recomputed after an exclusion use the values of their time. On the robot logs
+//! (tau = 4.8 ms) this leaves no exclusion on either healthy run, and the largest test
+//! statistic stays below its threshold.
+//!
+//! # Detection (per sensor i, body axis a, sample k)
+//!
+//! Leave-one-out residual of the corrected readings against the fusion of the *other* included
+//! sensors, with its predicted variance (inverse-variance weights w_j = 1/V_j, eqs 8-9 over
+//! j != i):
+//!
+//! ```text
+//! z_-i = sum_{j != i} w_j y^_j / sum_{j != i} w_j      V_-i = 1 / sum_{j != i} w_j
+//! r_i  = y^_i - z_-i,   q_i = 1 / sqrt(V_i + V_-i),   u_i = r_i q_i  ~ N(0, 1)
 //! ```
 //!
 //! Over the last W samples (n of them with a residual), two chi-squared statistics:
 //!
 //! ```text
-//! T_mean = (sum u)^2 / n  ~ chi2(1)     a bias: step, ramp, stuck while moving
-//! T_var  =  sum u^2       ~ chi2(n)     a variance jump: noise burst (and any large fault)
+//! T_mean = (sum u q)^2 / sum q^2  ~ chi2(1)   a bias: step, ramp, stuck while moving
+//! T_var  =  sum u^2               ~ chi2(n)   a variance jump: noise burst (any large fault)
 //! ```
+//!
+//! (T_mean is the inverse-variance weighted mean residual over its standard error: samples in
+//! quiet stretches count more than those in vibration; with equal variances it is
+//! `(sum u)^2 / n`.)
 //!
 //! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
 //! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]). A
@@ -50,7 +117,9 @@
 //! - *saturation*: `|y| >= saturation_dps` ([`FaultConfig::saturation_dps`]); that sample is
 //!   masked at once;
 //! - *stuck*: [`FaultConfig::stuck_samples`] consecutive bit-identical values (zero variance)
-//!   while some other sensor's output moves (identical readings everywhere are a quiet truth). With
+//!   while some other sensor's output moves (identical readings everywhere are a quiet truth)
+//!   and the fused output moved by more than the calibrated std `sqrt(R_cal)` during the run (a sensor at
+//!   rest whose noise is below its quantizer step reads one code for seconds). With
 //!   white noise of std sigma and a quantizer step q, two successive samples are equal with
 //!   probability about `q / (2 sqrt(pi) sigma)` (0.11 for the MPU9150 at 0.15 deg/s), so a run of
 //!   20 happens by chance with probability ~1e-18 per sample.
@@ -74,7 +143,7 @@
 //!
 //! The calibrated R_i (from the ARW, [`crate::calib::sample_variance_from_arw`]) may be wrong, or
 //! a sensor may be worse than its siblings (Table 2 of the paper: Gz1's std is three times the
-//! others' at 42 deg/s). Each block of W residuals gives `R^_i = var(r_i) - mean(R_-i)` (the
+//! others' at 42 deg/s). Each block of W residuals gives `R^_i = var(r_i) - mean(V_-i + X_a)` (the
 //! variance about the block mean, so a bias does not inflate it); the effective variance follows
 //! in the log domain with a bounded step,
 //!
@@ -222,7 +291,8 @@ pub struct FaultConfig {
     pub readmit_samples: u32,
     /// Consecutive bit-identical values that make a sensor axis stuck (default 20).
     pub stuck_samples: u32,
-    /// Consecutive missing values that make a sensor axis dead (default 4).
+    /// Consecutive missing values that make a sensor axis dead (default: 0.2 s, at least 4;
+    /// shorter dropouts, common in real logs with stamp gaps, are only masked).
     pub dead_samples: u32,
     /// Samples after a statistical exclusion before it is classified (default: 0.5 s; the
     /// detector uses at least its window W).
@@ -236,6 +306,15 @@ pub struct FaultConfig {
     pub adapt_max_ratio: f64,
     /// Statistical exclusions never leave fewer included sensors on an axis (default 2).
     pub min_included: usize,
+    /// Time-alignment error tau of the readings, s (default 0: the sensors are sampled
+    /// together). Readings interpolated onto a common grid from unaligned stamps differ by
+    /// about `tau |d omega / dt|`; the CLI sets half the grid period for such logs.
+    pub stamp_error_s: f64,
+    /// Prior standard deviation of each coefficient of the learned relative model (relative
+    /// scale and misalignment against the others; default 0.03; 0 turns the model off).
+    pub relative_prior: f64,
+    /// Memory of the relative model, s (default 300: forgetting factor `1 - 1/(300 rate)`).
+    pub relative_memory_s: f64,
 }
 
 impl FaultConfig {
@@ -256,12 +335,15 @@ impl FaultConfig {
             readmit_probability: 1e-2,
             readmit_samples: per_s(1.0),
             stuck_samples: 20,
-            dead_samples: 4,
+            dead_samples: per_s(0.2).max(4),
             classify_samples: per_s(0.5).max(8),
             adapt_gain: 0.1,
             adapt_min_ratio: 0.25,
             adapt_max_ratio: 1e4,
             min_included: 2,
+            stamp_error_s: 0.0,
+            relative_prior: 0.03,
+            relative_memory_s: 300.0,
         }
     }
 
@@ -302,6 +384,15 @@ impl FaultConfig {
         }
         if self.min_included < 1 {
             return bad("min_included");
+        }
+        if !(self.stamp_error_s >= 0.0 && self.stamp_error_s.is_finite()) {
+            return bad("stamp_error_s");
+        }
+        if !(self.relative_prior >= 0.0 && self.relative_prior <= 1.0) {
+            return bad("relative_prior");
+        }
+        if !(self.relative_memory_s > 0.0 && self.relative_memory_s.is_finite()) {
+            return bad("relative_memory_s");
         }
         Ok(())
     }

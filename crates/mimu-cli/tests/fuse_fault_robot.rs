@@ -1,0 +1,265 @@
+//! `mimu fuse --method mmse --fault-tolerant` on the real 5-IMU robot logs
+//! (`tests/data/multi-imu-5-robot`), calibrated by `mimu calibrate` with the Kalibr chain's
+//! rotations and noise densities (`--kalibr-noise`, the ARW the issue names):
+//! - both healthy runs, `talbot_ugv_run1` (driving, strong vibration) and `csl_wlk_run1`
+//!   (walking), log no exclusion;
+//! - faults injected into imu3's file (modified copies in a temp dir) at a chosen onset
+//!   (talbot 45 s, csl 20 s after the first fused stamp): a stuck output (the last reading
+//!   repeated), a bias step of 0.05 rad/s on its z axis, a noise burst of 0.3 rad/s on every
+//!   axis, a dead sensor that stops reporting (its file ends), and a dead sensor that reads 0;
+//!   each is excluded within 0.3 s of the onset, no other IMU is excluded, and the fused error
+//!   from the onset on against the fault-tolerant fusion of the healthy run is at most a
+//!   quarter of plain MMSE's on the faulty log. A sensor whose file ends is masked by plain
+//!   MMSE too (the grid goes on without it), so there the two errors are alike and the test
+//!   asks that the fault-tolerant one is not larger (by 10 %) and that the output runs to the
+//!   end of the log.
+//!
+//! Run with `--nocapture` to see the measured latencies, errors and ratios.
+mod common;
+use common::{mimu, ok, robot_data, robot_imus, stderr, tmp};
+
+use std::path::{Path, PathBuf};
+
+const FAULTY: usize = 2; // imu3
+const STEP_AXIS: usize = 2; // z
+
+/// An exclusion from the event file: imu, axis, t_s, kind.
+type Exclusion = (usize, String, f64, String);
+
+/// `mimu calibrate` of the five IMUs of `talbot_ugv_run1` over its first 2 s (at rest), with
+/// the rotations and the noise densities of its Kalibr chain.
+fn calibrate(data: &Path, calib: &Path) {
+    let chain = data.join("kalibr_imu_chain_000-imu.yaml");
+    let mut args = vec!["calibrate".to_string()];
+    for f in robot_imus(data, "talbot_ugv_run1") {
+        args.push("--imu".into());
+        args.push(f);
+    }
+    args.extend(
+        [
+            "--to-s",
+            "2.0",
+            "--kalibr-chain",
+            chain.to_str().unwrap(),
+            "--kalibr-noise",
+            "-o",
+            calib.to_str().unwrap(),
+        ]
+        .map(String::from),
+    );
+    ok(&mimu(&args.iter().map(String::as_str).collect::<Vec<_>>()));
+}
+
+/// Runs `mimu fuse` on `imus`; returns the rows (t, gx, gy, gz) and, with `ft`, the exclusions
+/// from the event file.
+fn fuse(imus: &[String], calib: &Path, ft: bool, out: &Path) -> (Vec<[f64; 4]>, Vec<Exclusion>) {
+    let events = out.with_extension("events.csv");
+    let mut a: Vec<String> = vec!["fuse".into()];
+    for f in imus {
+        a.push("--imu".into());
+        a.push(f.clone());
+    }
+    a.extend(
+        [
+            "--calib",
+            calib.to_str().unwrap(),
+            "--method",
+            "mmse",
+            "-o",
+            out.to_str().unwrap(),
+        ]
+        .map(String::from),
+    );
+    if ft {
+        a.extend(["--fault-tolerant", "--events", events.to_str().unwrap()].map(String::from));
+    }
+    let o = mimu(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", stderr(&o));
+    let rows = std::fs::read_to_string(out)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .map(|l| {
+            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
+            [v[0], v[1], v[2], v[3]]
+        })
+        .collect();
+    let mut excl = Vec::new();
+    if ft {
+        for l in std::fs::read_to_string(&events).unwrap().lines().skip(2) {
+            let c: Vec<&str> = l.split(',').collect();
+            if c[4] == "excluded" {
+                excl.push((
+                    c[2].parse().unwrap(),
+                    c[3].to_string(),
+                    c[1].parse().unwrap(),
+                    c[5].to_string(),
+                ));
+            }
+        }
+    }
+    (rows, excl)
+}
+
+/// What is done to the faulty IMU's rows from the onset on.
+#[derive(Clone, Copy, Debug)]
+enum Fault {
+    Stuck,
+    Step,
+    Burst,
+    /// The file ends at the onset.
+    Stops,
+    /// Every gyro reading is 0.
+    ReadsZero,
+}
+
+/// imu3's file with `fault` applied from `onset_s` after `t0_s` (the first fused stamp).
+fn inject(src: &str, dir: &Path, fault: Fault, t0_s: f64, onset_s: f64) -> PathBuf {
+    let text = std::fs::read_to_string(src).unwrap();
+    let mut noise = normals(11);
+    let mut out = String::new();
+    let mut held: Option<[f64; 3]> = None;
+    for (n, line) in text.lines().enumerate() {
+        let mut c: Vec<String> = line.split(',').map(String::from).collect();
+        if n > 0 && c[0].parse::<i64>().unwrap() as f64 * 1e-9 >= t0_s + onset_s {
+            let g = [1, 2, 3].map(|i| c[i].parse::<f64>().unwrap());
+            let y = match fault {
+                Fault::Stops => break,
+                Fault::Stuck => held.unwrap_or(g),
+                Fault::Step => {
+                    let mut y = g;
+                    y[STEP_AXIS] += 0.05;
+                    y
+                }
+                Fault::Burst => g.map(|v| v + 0.3 * noise()),
+                Fault::ReadsZero => [0.0; 3],
+            };
+            held = Some(y);
+            for i in 0..3 {
+                c[i + 1] = format!("{}", y[i]);
+            }
+        }
+        out.push_str(&c.join(","));
+        out.push('\n');
+    }
+    let path = dir.join(format!("imu3_{fault:?}.csv"));
+    std::fs::write(&path, out).unwrap();
+    path
+}
+
+/// RMS over the three axes of `a - b` from `from_s` on (same stamps, row for row).
+fn rms_from(a: &[[f64; 4]], b: &[[f64; 4]], from_s: f64) -> f64 {
+    assert_eq!(a.len(), b.len(), "the outputs have different lengths");
+    let (mut se, mut n) = (0.0, 0usize);
+    for (x, y) in a.iter().zip(b) {
+        assert!(
+            (x[0] - y[0]).abs() < 1e-6,
+            "stamps differ: {} {}",
+            x[0],
+            y[0]
+        );
+        if x[0] >= from_s {
+            se += (1..4).map(|i| (x[i] - y[i]).powi(2)).sum::<f64>();
+            n += 3;
+        }
+    }
+    (se / n as f64).sqrt()
+}
+
+/// A small LCG normal stream (Box-Muller), seeded.
+fn normals(seed: u64) -> impl FnMut() -> f64 {
+    let mut s = seed;
+    move || {
+        let mut u = || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((s >> 11) as f64 + 0.5) / (1u64 << 53) as f64
+        };
+        let (a, b) = (u(), u());
+        (-2.0 * a.ln()).sqrt() * (2.0 * std::f64::consts::PI * b).cos()
+    }
+}
+
+/// The healthy run logs no exclusion; each injected fault is excluded within 0.3 s, alone,
+/// and the fault-tolerant output stays near the healthy fusion.
+fn run(run: &str, onset_s: f64) {
+    let data = robot_data();
+    let dir = tmp(run);
+    let calib = dir.join("robot.toml");
+    calibrate(&data, &calib);
+    let imus = robot_imus(&data, run);
+    let (healthy, excl) = fuse(&imus, &calib, true, &dir.join("healthy-ft.csv"));
+    println!("{run}: healthy run, {} exclusions", excl.len());
+    assert!(excl.is_empty(), "{run}, healthy: {excl:?}");
+    let t0 = healthy[0][0];
+    let onset = t0 + onset_s;
+    for fault in [
+        Fault::Stuck,
+        Fault::Step,
+        Fault::Burst,
+        Fault::Stops,
+        Fault::ReadsZero,
+    ] {
+        let bad = inject(&imus[FAULTY], &dir, fault, t0, onset_s);
+        let mut faulty = imus.clone();
+        faulty[FAULTY] = bad.display().to_string();
+        let (ft, excl) = fuse(
+            &faulty,
+            &calib,
+            true,
+            &dir.join(format!("{fault:?}-ft.csv")),
+        );
+        let (plain, _) = fuse(
+            &faulty,
+            &calib,
+            false,
+            &dir.join(format!("{fault:?}-plain.csv")),
+        );
+        let (e_ft, e_plain) = (
+            rms_from(&ft, &healthy, onset),
+            rms_from(&plain, &healthy, onset),
+        );
+        let first = excl
+            .iter()
+            .filter(|e| e.0 == FAULTY)
+            .map(|e| e.2)
+            .fold(f64::INFINITY, f64::min);
+        let kinds: Vec<String> = excl.iter().map(|e| format!("{} {}", e.1, e.3)).collect();
+        println!(
+            "{run} {fault:?} at {onset_s} s: imu3 excluded after {:.3} s ({}); fused error vs the healthy run {e_ft:.5} rad/s, plain MMSE {e_plain:.5} rad/s, ratio {:.3}",
+            first - onset_s,
+            kinds.join(", "),
+            e_ft / e_plain
+        );
+        assert!(
+            excl.iter().all(|e| e.0 == FAULTY),
+            "{run} {fault:?}: a healthy IMU excluded: {excl:?}"
+        );
+        assert!(
+            first >= onset_s - 1e-6 && first - onset_s <= 0.3,
+            "{run} {fault:?}: first exclusion at {first} s, onset {onset_s} s"
+        );
+        match fault {
+            Fault::Stops => assert!(
+                e_ft <= 1.1 * e_plain,
+                "{run} {fault:?}: {e_ft} vs {e_plain}"
+            ),
+            _ => assert!(
+                e_ft <= 0.25 * e_plain,
+                "{run} {fault:?}: {e_ft} vs plain {e_plain}"
+            ),
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn talbot_ugv_run1_healthy_and_with_injected_faults() {
+    run("talbot_ugv_run1", 45.0);
+}
+
+#[test]
+fn csl_wlk_run1_healthy_and_with_injected_faults() {
+    run("csl_wlk_run1", 20.0);
+}
