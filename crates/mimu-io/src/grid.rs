@@ -457,6 +457,50 @@ mod tests {
     }
 
     #[test]
+    fn a_stream_that_stops_early_is_invalid_and_the_grid_goes_on() {
+        let ramp = |t: i64| t as f64 * 0.5;
+        let a: Vec<i64> = (0..=300).map(|k| k * 10).collect(); // to 3 s
+        let b: Vec<i64> = (0..=100).map(|k| k * 10 + 3).collect(); // stops at 1.003 s
+        let c: Vec<i64> = (0..=300).map(|k| k * 10 + 5).collect(); // to 3.005 s
+        let mut grid = GridReader::new(
+            vec![stream(&a, ramp), stream(&b, ramp), stream(&c, ramp)],
+            Format::RosCsv,
+            GyroUnit::RadPerS,
+            Some(100.0),
+            Some(0.025),
+        )
+        .unwrap();
+        let mut frame = Frame::for_meta(grid.meta());
+        let (mut rows, mut b_valid) = (0, 0);
+        while grid.next_frame(&mut frame).unwrap() {
+            let t_ms = frame.t_s() * 1e3;
+            assert!(frame.valid[0] && frame.valid[2], "{t_ms}");
+            if frame.valid[1] {
+                b_valid += 1;
+                assert!(t_ms < 1003.0);
+            }
+            rows += 1;
+        }
+        // 5 ms .. 2995 ms: the grid ends with a, not with b
+        assert_eq!(rows, 300);
+        assert_eq!(b_valid, 100);
+        // streams that end within 1 s of each other still end the grid at the first end
+        let mut grid = GridReader::new(
+            vec![stream(&a[..150], ramp), stream(&c[..200], ramp)], // 1.49 s and 1.995 s
+            Format::RosCsv,
+            GyroUnit::RadPerS,
+            Some(100.0),
+            Some(0.025),
+        )
+        .unwrap();
+        let mut rows = 0;
+        while grid.next_frame(&mut frame).unwrap() {
+            rows += 1;
+        }
+        assert_eq!(rows, 149);
+    }
+
+    #[test]
     fn counts_samples_that_fall_between_grid_points_as_dropped() {
         // Stream a at 200 Hz on a 100 Hz grid: every other sample is never used.
         let a: Vec<i64> = (0..=200).map(|k| k * 5).collect();

@@ -469,7 +469,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         }
     }
 
-    fn gross(&self, c: &Channel<T, W>, a: usize, ok: bool, sat: bool) -> Option<FaultKind> {
+    fn gross(&self, c: &Channel<T, W>, ok: bool, sat: bool) -> Option<FaultKind> {
         if c.dead >= self.cfg.dead_samples {
             Some(FaultKind::Dead)
         } else if sat {
@@ -523,7 +523,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             }
             let sat = ok && y.abs() >= self.saturation;
             usable[i][a] = ok && !sat;
-            gross[i][a] = self.gross(&self.ch[i][a], a, ok, sat);
+            gross[i][a] = self.gross(&self.ch[i][a], ok, sat);
         }
         // A frozen output is a fault only while some other sensor's output moves (identical
         // quantized readings on every sensor are the truth seen through a coarse quantizer).
