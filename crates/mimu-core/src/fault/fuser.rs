@@ -874,7 +874,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                 pp[r] = rel.p[r][0] * phi[0] + rel.p[r][1] * phi[1] + rel.p[r][2] * phi[2];
             }
             let den = v + phi[0] * pp[0] + phi[1] * pp[1] + phi[2] * pp[2];
-            if !(den > T::zero()) {
+            if den.is_nan() || den <= T::zero() {
                 continue;
             }
             let kg = [pp[0] / den, pp[1] / den, pp[2] / den];
