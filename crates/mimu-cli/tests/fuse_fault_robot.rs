@@ -16,7 +16,7 @@
 //!
 //! Run with `--nocapture` to see the measured latencies, errors and ratios.
 mod common;
-use common::{mimu, ok, robot_data, robot_imus, stderr, tmp};
+use common::{calibrate_robot_with, mimu, ok, robot_data, robot_imus, stderr, tmp};
 
 use std::path::{Path, PathBuf};
 
@@ -25,30 +25,6 @@ const STEP_AXIS: usize = 2; // z
 
 /// An exclusion from the event file: imu, axis, t_s, kind.
 type Exclusion = (usize, String, f64, String);
-
-/// `mimu calibrate` of the five IMUs of `talbot_ugv_run1` over its first 2 s (at rest), with
-/// the rotations and the noise densities of its Kalibr chain.
-fn calibrate(data: &Path, calib: &Path) {
-    let chain = data.join("kalibr_imu_chain_000-imu.yaml");
-    let mut args = vec!["calibrate".to_string()];
-    for f in robot_imus(data, "talbot_ugv_run1") {
-        args.push("--imu".into());
-        args.push(f);
-    }
-    args.extend(
-        [
-            "--to-s",
-            "2.0",
-            "--kalibr-chain",
-            chain.to_str().unwrap(),
-            "--kalibr-noise",
-            "-o",
-            calib.to_str().unwrap(),
-        ]
-        .map(String::from),
-    );
-    ok(&mimu(&args.iter().map(String::as_str).collect::<Vec<_>>()));
-}
 
 /// Runs `mimu fuse` on `imus`; returns the rows (t, gx, gy, gz) and, with `ft`, the exclusions
 /// from the event file.
@@ -187,7 +163,8 @@ fn run(run: &str, onset_s: f64) {
     let data = robot_data();
     let dir = tmp(run);
     let calib = dir.join("robot.toml");
-    calibrate(&data, &calib);
+    // the rotations and the noise densities of the Kalibr chain
+    ok(&calibrate_robot_with(&data, &calib, &["--kalibr-noise"]));
     let imus = robot_imus(&data, run);
     let (healthy, excl) = fuse(&imus, &calib, true, &dir.join("healthy-ft.csv"));
     println!("{run}: healthy run, {} exclusions", excl.len());

@@ -74,6 +74,11 @@ pub fn robot_imus(data: &Path, run: &str) -> Vec<String> {
 /// `mimu calibrate` of the five IMUs of `talbot_ugv_run1` over its first 2 s (at rest), with
 /// the rotations of its Kalibr chain, written to `calib`.
 pub fn calibrate_robot(data: &Path, calib: &Path) -> Output {
+    calibrate_robot_with(data, calib, &[])
+}
+
+/// [`calibrate_robot`] with `extra` arguments (e.g. `--kalibr-noise`).
+pub fn calibrate_robot_with(data: &Path, calib: &Path, extra: &[&str]) -> Output {
     let chain = data
         .join("kalibr_imu_chain_000-imu.yaml")
         .display()
@@ -94,6 +99,7 @@ pub fn calibrate_robot(data: &Path, calib: &Path) -> Output {
         ]
         .map(String::from),
     );
+    args.extend(extra.iter().map(|s| s.to_string()));
     mimu(&args.iter().map(String::as_str).collect::<Vec<_>>())
 }
 
