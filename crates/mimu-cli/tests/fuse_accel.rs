@@ -6,7 +6,9 @@
 //!
 //! `cargo test -p mimu-cli --release --test fuse_accel -- --nocapture` prints the figures.
 mod common;
-use common::{calibrate_robot, mimu, ok, robot_data, robot_imus, stderr, tmp};
+use common::{
+    calibrate, calibrate_robot, fuse, mimu, ok, robot_data, robot_imus, simulate_paper, stderr, tmp,
+};
 
 use std::path::Path;
 
@@ -241,14 +243,7 @@ fn missing_positions_are_a_note_naming_the_imus_and_no_accelerometers_a_note() {
     )
     .unwrap();
     let out = dir.join("gyro-only-fused.csv");
-    let o = mimu(&[
-        "fuse",
-        log.to_str().unwrap(),
-        "--calib",
-        c.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = fuse(&log, &c, &["-o", out.to_str().unwrap()]);
     ok(&o);
     assert!(
         stderr(&o).contains("note: the log has no accelerometers"),
@@ -278,35 +273,11 @@ fn a_simulated_binary_log_has_no_accelerometers_so_fuse_writes_the_rate_only() {
     // `mimu simulate` models gyros only: its binary log says so in the header
     // (FLAG_NO_ACCEL) rather than carrying zeros that would read as a fused force of 0 m/s^2
     let dir = tmp("sim-log");
-    let log = dir.join("sim.log");
-    ok(&mimu(&[
-        "simulate",
-        "--preset",
-        "paper",
-        "--duration",
-        "4",
-        "--seed",
-        "3",
-        "-o",
-        log.to_str().unwrap(),
-    ]));
+    let log = simulate_paper(&dir, "sim.log", &["--duration", "4", "--seed", "3"]);
     let calib = dir.join("sim.toml");
-    ok(&mimu(&[
-        "calibrate",
-        log.to_str().unwrap(),
-        "--whole-log",
-        "-o",
-        calib.to_str().unwrap(),
-    ]));
+    ok(&calibrate(&log, &calib, &["--whole-log"]));
     let out = dir.join("sim-fused.csv");
-    let o = mimu(&[
-        "fuse",
-        log.to_str().unwrap(),
-        "--calib",
-        calib.to_str().unwrap(),
-        "-o",
-        out.to_str().unwrap(),
-    ]);
+    let o = fuse(&log, &calib, &["-o", out.to_str().unwrap()]);
     ok(&o);
     assert!(
         stderr(&o).contains("note: the log has no accelerometers"),
