@@ -62,6 +62,38 @@ pub(crate) struct Rows {
 }
 
 impl Rows {
+    /// An empty block's rows, its buffers to be filled by [`parse_rows`].
+    pub fn empty() -> Rows {
+        Rows {
+            block: Block::default(),
+            bytes: Vec::new(),
+            spans: Vec::new(),
+            first_line: 0,
+            first_nan: None,
+            error: None,
+            end_byte: 0,
+            fast_rows: 0,
+            divisors: Vec::new(),
+        }
+    }
+
+    /// Empties everything but the bytes for a block of `columns` wanted columns starting at
+    /// `first_line`, keeping the buffers' memory.
+    fn reset(&mut self, columns: usize, first_line: u64, end_byte: u64) {
+        self.block.t_ns.clear();
+        self.block.lines.clear();
+        for v in [&mut self.block.values, &mut self.divisors] {
+            v.resize_with(columns, Vec::new);
+            v.iter_mut().for_each(Vec::clear);
+        }
+        self.spans.clear();
+        self.first_line = first_line;
+        self.first_nan = None;
+        self.error = None;
+        self.end_byte = end_byte;
+        self.fast_rows = 0;
+    }
+
     /// Row `r`'s trimmed line.
     pub fn line(&self, r: usize) -> &[u8] {
         if let Some(span) = self.spans.get(r) {
@@ -100,23 +132,6 @@ pub(crate) fn slots(columns: usize, wanted: &[usize]) -> (Vec<usize>, bool) {
     (slots, once)
 }
 
-impl Rows {
-    /// An empty block's rows, its buffers to be filled by [`parse_rows`].
-    pub fn empty() -> Rows {
-        Rows {
-            block: Block::default(),
-            bytes: Vec::new(),
-            spans: Vec::new(),
-            first_line: 0,
-            first_nan: None,
-            error: None,
-            end_byte: 0,
-            fast_rows: 0,
-            divisors: Vec::new(),
-        }
-    }
-}
-
 /// [`parse_rows`] into new buffers.
 #[cfg(test)]
 pub(crate) fn parse_bytes(plan: &Plan, bytes: Vec<u8>, first_line: u64, end_byte: u64) -> Rows {
@@ -134,20 +149,9 @@ pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte:
     let wanted = &plan.wanted;
     let (slots, once) = slots(rules.columns.len(), wanted);
     let slots = (once && plan.fast_path).then_some(slots);
+    rows.reset(wanted.len(), first_line, end_byte);
     let bytes = std::mem::take(&mut rows.bytes);
-    rows.block.t_ns.clear();
-    rows.block.lines.clear();
-    rows.block.values.resize_with(wanted.len(), Vec::new);
-    rows.block.values.iter_mut().for_each(Vec::clear);
-    rows.spans.clear();
-    rows.first_line = first_line;
-    rows.first_nan = None;
-    rows.error = None;
-    rows.end_byte = end_byte;
-    rows.fast_rows = 0;
     let mut divisors = std::mem::take(&mut rows.divisors);
-    divisors.resize_with(wanted.len(), Vec::new);
-    divisors.iter_mut().for_each(Vec::clear);
     // room for the rows the first line suggests (a tenth more)
     let first_len = memchr::memchr(b'\n', &bytes)
         .map_or(bytes.len(), |i| i + 1)

@@ -80,17 +80,12 @@ impl Pipeline {
         }
     }
 
-    /// Hands a block's bytes back for the blocks to come.
+    /// Hands a block back: its buffers serve the blocks to come.
     pub fn recycle(&mut self, rows: Rows) {
         let threads = self.workers.as_ref().map_or(1, |w| w.threads);
         if self.free.len() < 2 * threads + 1 {
             self.free.push(rows);
         }
-    }
-
-    /// A block's buffers: one handed back, or new ones.
-    fn buffers(&mut self) -> Rows {
-        self.free.pop().unwrap_or_else(Rows::empty)
     }
 
     /// The next block of rows in file order, `None` at the end of the file.
@@ -99,7 +94,7 @@ impl Pipeline {
             if self.end {
                 return Ok(None);
             }
-            let mut rows = self.buffers();
+            let mut rows = buffers(&mut self.free);
             return Ok(match lines.next_block(BLOCK_BYTES, &mut rows.bytes)? {
                 Some(first_line) => {
                     let end_byte = lines.bytes_read();
@@ -113,7 +108,7 @@ impl Pipeline {
         };
         loop {
             while !self.end && w.sent - w.next < 2 * w.threads {
-                let mut rows = self.free.pop().unwrap_or_else(Rows::empty);
+                let mut rows = buffers(&mut self.free);
                 match lines.next_block(BLOCK_BYTES, &mut rows.bytes)? {
                     Some(first_line) => {
                         let job = (w.sent, rows, first_line, lines.bytes_read());
@@ -145,6 +140,11 @@ impl Pipeline {
             }
         }
     }
+}
+
+/// A block's buffers: one handed back, or new ones.
+fn buffers(free: &mut Vec<Rows>) -> Rows {
+    free.pop().unwrap_or_else(Rows::empty)
 }
 
 impl Workers {
