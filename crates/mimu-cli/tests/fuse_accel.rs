@@ -242,15 +242,7 @@ fn missing_positions_are_a_note_naming_the_imus_and_no_accelerometers_a_note() {
         "rate_hz = 100.0\ngyro_unit = \"deg/s\"\n[[imu]]\nindex = 0\nbias = [0.0, 0.0, 0.0]\narw = [0.01, 0.01, 0.01]\n",
     )
     .unwrap();
-    let out = dir.join("gyro-only-fused.csv");
-    let o = fuse(&log, &c, &["-o", out.to_str().unwrap()]);
-    ok(&o);
-    assert!(
-        stderr(&o).contains("note: the log has no accelerometers"),
-        "{}",
-        stderr(&o)
-    );
-    let (comments, header, rows) = read_csv(&out);
+    let (comments, header, rows) = fuse_rate_only(&log, &c, &dir.join("gyro-only-fused.csv"));
     assert_eq!((comments.len(), header.as_str()), (1, "t,gx,gy,gz"));
     assert_eq!(rows.len(), 300);
     // predicting the rate with accelerometers is refused, with the way out; a bad derivative
@@ -276,13 +268,19 @@ fn a_simulated_binary_log_has_no_accelerometers_so_fuse_writes_the_rate_only() {
     let log = simulate_paper(&dir, "sim.log", &["--duration", "4", "--seed", "3"]);
     let calib = dir.join("sim.toml");
     ok(&calibrate(&log, &calib, &["--whole-log"]));
-    let out = dir.join("sim-fused.csv");
-    let o = fuse(&log, &calib, &["-o", out.to_str().unwrap()]);
+    let (_, header, _) = fuse_rate_only(&log, &calib, &dir.join("sim-fused.csv"));
+    assert_eq!(header, "t,gx,gy,gz");
+}
+
+/// `mimu fuse LOG --calib CALIB -o OUT` on a log without accelerometers: checked, with the note
+/// that says so; the output read back.
+fn fuse_rate_only(log: &Path, calib: &Path, out: &Path) -> (Vec<String>, String, Vec<Vec<f64>>) {
+    let o = fuse(log, calib, &["-o", out.to_str().unwrap()]);
     ok(&o);
     assert!(
         stderr(&o).contains("note: the log has no accelerometers"),
         "{}",
         stderr(&o)
     );
-    assert_eq!(read_csv(&out).1, "t,gx,gy,gz");
+    read_csv(out)
 }

@@ -39,7 +39,7 @@
 use std::collections::VecDeque;
 
 use mimu_core::accel::{AccelArrayFuser, AccelSensor, RampDerivative};
-use mimu_core::calib::SensorCalib;
+use mimu_core::calib::{SensorCalib, sample_variance_from_arw};
 use mimu_core::frame::Rotation;
 use mimu_core::fuse::DiagonalFuser;
 use mimu_io::{Calibration, Frame, FrameReader, GyroUnit, LogMeta};
@@ -356,7 +356,7 @@ fn imu_name(meta: &LogMeta, i: usize) -> String {
 /// assert!((v[0] - 0.04).abs() < 1e-15 && (v[1] - 0.01).abs() < 1e-15);
 /// ```
 pub fn body_variance(rotation: &[[f64; 3]; 3], vrw: [f64; 3], rate_hz: f64) -> [f64; 3] {
-    let sensor = vrw.map(|v| v * v * rate_hz);
+    let sensor = vrw.map(|v| sample_variance_from_arw(v, rate_hz));
     [0, 1, 2].map(|a| (0..3).map(|k| rotation[a][k].powi(2) * sensor[k]).sum())
 }
 
