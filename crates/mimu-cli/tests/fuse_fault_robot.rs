@@ -7,12 +7,18 @@
 //!   (talbot 45 s, csl 20 s after the first fused stamp): a stuck output (the last reading
 //!   repeated), a bias step of 0.05 rad/s on its z axis, a noise burst of 0.3 rad/s on every
 //!   axis, a dead sensor that stops reporting (its file ends), and a dead sensor that reads 0;
-//!   each is excluded within 0.3 s of the onset, no other IMU is excluded, and the fused error
-//!   from the onset on against the fault-tolerant fusion of the healthy run is at most a
-//!   quarter of plain MMSE's on the faulty log. A sensor whose file ends is masked by plain
-//!   MMSE too (the grid goes on without it), so there the two errors are alike and the test
-//!   asks that the fault-tolerant one is not larger (by 10 %) and that the output runs to the
-//!   end of the log.
+//!   each but the step is excluded within 0.3 s of the onset, no other IMU is excluded, and the
+//!   fused error from the onset on against the fault-tolerant fusion of the healthy run is at
+//!   most a quarter of plain MMSE's on the faulty log. A sensor whose file ends is masked by
+//!   plain MMSE too (the grid goes on without it), so there the two errors are alike and the
+//!   test asks that the fault-tolerant one is not larger (by 10 %) and that the output runs to
+//!   the end of the log;
+//! - the step, the hardest of them (0.05 rad/s against healthy disagreements of window means up
+//!   to 0.03 rad/s in the driving run's vibration), on each axis at 20 onsets (talbot every 5 s
+//!   from 5 to 65 s, csl every 5 s from 5 to 35 s; 60 cases): never a healthy IMU excluded,
+//!   every case within 0.6 s, at least 85 % within 0.3 s and 90 % classified `step` (measured:
+//!   see the test's output);
+//! - every 4-IMU subset of both healthy runs (10 more arrays) logs no exclusion either.
 //!
 //! Run with `--nocapture` to see the measured latencies, errors and ratios.
 mod common;
@@ -22,6 +28,7 @@ use std::path::{Path, PathBuf};
 
 const FAULTY: usize = 2; // imu3
 const STEP_AXIS: usize = 2; // z
+const RUNS: [&str; 2] = ["talbot_ugv_run1", "csl_wlk_run1"];
 
 /// An exclusion from the event file: imu, axis, t_s, kind.
 type Exclusion = (usize, String, f64, String);
@@ -81,7 +88,8 @@ fn fuse(imus: &[String], calib: &Path, ft: bool, out: &Path) -> (Vec<[f64; 4]>, 
 #[derive(Clone, Copy, Debug)]
 enum Fault {
     Stuck,
-    Step,
+    /// 0.05 rad/s on this axis of the IMU's own frame.
+    Step(usize),
     Burst,
     /// The file ends at the onset.
     Stops,
@@ -102,9 +110,9 @@ fn inject(src: &str, dir: &Path, fault: Fault, t0_s: f64, onset_s: f64) -> PathB
             let y = match fault {
                 Fault::Stops => break,
                 Fault::Stuck => held.unwrap_or(g),
-                Fault::Step => {
+                Fault::Step(axis) => {
                     let mut y = g;
-                    y[STEP_AXIS] += 0.05;
+                    y[axis] += 0.05;
                     y
                 }
                 Fault::Burst => g.map(|v| v + 0.3 * noise()),
@@ -118,7 +126,11 @@ fn inject(src: &str, dir: &Path, fault: Fault, t0_s: f64, onset_s: f64) -> PathB
         out.push_str(&c.join(","));
         out.push('\n');
     }
-    let path = dir.join(format!("imu3_{fault:?}.csv"));
+    let name: String = format!("{fault:?}")
+        .chars()
+        .filter(char::is_ascii_alphanumeric)
+        .collect();
+    let path = dir.join(format!("imu3_{name}.csv"));
     std::fs::write(&path, out).unwrap();
     path
 }
@@ -173,7 +185,7 @@ fn run(run: &str, onset_s: f64) {
     let onset = t0 + onset_s;
     for fault in [
         Fault::Stuck,
-        Fault::Step,
+        Fault::Step(STEP_AXIS),
         Fault::Burst,
         Fault::Stops,
         Fault::ReadsZero,
@@ -213,8 +225,14 @@ fn run(run: &str, onset_s: f64) {
             excl.iter().all(|e| e.0 == FAULTY),
             "{run} {fault:?}: a healthy IMU excluded: {excl:?}"
         );
+        // the step's latency is checked over many onsets in `step_at_many_onsets`
+        let limit_s = if matches!(fault, Fault::Step(_)) {
+            0.6
+        } else {
+            0.3
+        };
         assert!(
-            first >= onset_s - 1e-6 && first - onset_s <= 0.3,
+            first >= onset_s - 1e-6 && first - onset_s <= limit_s,
             "{run} {fault:?}: first exclusion at {first} s, onset {onset_s} s"
         );
         match fault {
@@ -233,10 +251,107 @@ fn run(run: &str, onset_s: f64) {
 
 #[test]
 fn talbot_ugv_run1_healthy_and_with_injected_faults() {
-    run("talbot_ugv_run1", 45.0);
+    run(RUNS[0], 45.0);
 }
 
 #[test]
 fn csl_wlk_run1_healthy_and_with_injected_faults() {
-    run("csl_wlk_run1", 20.0);
+    run(RUNS[1], 20.0);
+}
+
+/// The step on each axis of imu3 at 20 onsets over both runs: no healthy IMU excluded, every
+/// case within 0.6 s, at least 85 % within 0.3 s and 90 % classified `step`.
+#[test]
+fn step_at_many_onsets() {
+    let data = robot_data();
+    let dir = tmp("step-onsets");
+    let calib = dir.join("robot.toml");
+    ok(&calibrate_robot_with(&data, &calib, &["--kalibr-noise"]));
+    let (mut latencies, mut steps) = (Vec::new(), 0usize);
+    for (run, onsets) in [(RUNS[0], 5..=65), (RUNS[1], 5..=35)] {
+        let imus = robot_imus(&data, run);
+        let (healthy, _) = fuse(&imus, &calib, true, &dir.join("healthy.csv"));
+        let t0 = healthy[0][0];
+        for onset_s in onsets.step_by(5).map(f64::from) {
+            for axis in 0..3 {
+                let bad = inject(&imus[FAULTY], &dir, Fault::Step(axis), t0, onset_s);
+                let mut faulty = imus.clone();
+                faulty[FAULTY] = bad.display().to_string();
+                let (_, excl) = fuse(&faulty, &calib, true, &dir.join("step.csv"));
+                assert!(
+                    excl.iter().all(|e| e.0 == FAULTY),
+                    "{run} step on axis {axis} at {onset_s} s: a healthy IMU excluded: {excl:?}"
+                );
+                let first = excl
+                    .iter()
+                    .min_by(|a, b| a.2.total_cmp(&b.2))
+                    .unwrap_or_else(|| panic!("{run} axis {axis} at {onset_s} s: not excluded"));
+                let latency = first.2 - onset_s;
+                println!(
+                    "{run} step on imu3 axis {axis} at {onset_s} s: excluded after {latency:.3} s ({} {})",
+                    first.1, first.3
+                );
+                steps += usize::from(first.3 == "step");
+                assert!(
+                    (-1e-6..=0.6).contains(&latency),
+                    "{run} axis {axis} at {onset_s} s: excluded after {latency} s"
+                );
+                latencies.push(latency);
+            }
+        }
+    }
+    let fast = latencies.iter().filter(|&&l| l <= 0.3).count();
+    let worst = latencies.iter().copied().fold(0.0, f64::max);
+    println!(
+        "{fast} of {} steps excluded within 0.3 s, the worst after {worst:.3} s; {steps} classified step",
+        latencies.len()
+    );
+    assert_eq!(latencies.len(), 60);
+    assert!(
+        fast * 100 >= 85 * latencies.len(),
+        "{fast} of {}",
+        latencies.len()
+    );
+    assert!(
+        steps * 100 >= 90 * latencies.len(),
+        "{steps} of 60 classified step"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Every 4-IMU subset of both healthy runs, calibrated alike, logs no exclusion.
+#[test]
+fn healthy_four_imu_subsets() {
+    let data = robot_data();
+    let dir = tmp("subsets");
+    let chain = data.join("kalibr_imu_chain_000-imu.yaml");
+    for skip in 0..5 {
+        let calib = dir.join(format!("without{skip}.toml"));
+        let mut a: Vec<String> = vec!["calibrate".into()];
+        for (i, f) in robot_imus(&data, RUNS[0]).into_iter().enumerate() {
+            if i != skip {
+                a.extend(["--imu".into(), f]);
+            }
+        }
+        a.extend(
+            ["--to-s", "2.0", "--kalibr-noise", "--kalibr-chain"]
+                .map(String::from)
+                .into_iter()
+                .chain([chain.display().to_string(), "-o".into()])
+                .chain([calib.display().to_string()]),
+        );
+        ok(&mimu(&a.iter().map(String::as_str).collect::<Vec<_>>()));
+        for run in RUNS {
+            let imus: Vec<String> = robot_imus(&data, run)
+                .into_iter()
+                .enumerate()
+                .filter(|&(i, _)| i != skip)
+                .map(|(_, f)| f)
+                .collect();
+            let (_, excl) = fuse(&imus, &calib, true, &dir.join("fused.csv"));
+            println!("{run} without imu{}: {} exclusions", skip + 1, excl.len());
+            assert!(excl.is_empty(), "{run} without imu{}: {excl:?}", skip + 1);
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }

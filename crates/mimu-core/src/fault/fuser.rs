@@ -26,17 +26,29 @@ pub struct ChannelStatus {
     pub calibrated_variance: f64,
 }
 
-/// Sums of the least-squares line through the residuals after a statistical exclusion.
+/// Sums of the weighted least-squares line `r = c + b t` through the raw residuals r (weights
+/// w = 1 / their variance) after a statistical exclusion.
 #[derive(Clone, Copy, Debug)]
 struct Classifier<T> {
     remaining: u32,
     t: T,
     n: T,
+    sw: T,
     st: T,
     stt: T,
-    su: T,
-    stu: T,
-    suu: T,
+    sr: T,
+    str: T,
+    srr: T,
+}
+
+/// The weighted line of a [`Classifier`]: the weighted mean residual, the slope, the weighted
+/// spread of the times, and the residual variance about the line in units of the weights'
+/// variances (about 1 when the weights are right).
+struct Line<T> {
+    mean: T,
+    slope: T,
+    sxx: T,
+    var: T,
 }
 
 impl<T: Real> Classifier<T> {
@@ -46,26 +58,50 @@ impl<T: Real> Classifier<T> {
             remaining: samples,
             t: z,
             n: z,
+            sw: z,
             st: z,
             stt: z,
-            su: z,
-            stu: z,
-            suu: z,
+            sr: z,
+            str: z,
+            srr: z,
         }
     }
 
-    fn push(&mut self, u: T) {
-        if u.is_finite() {
+    /// Adds the next sample: raw residual `r` with weight `w` (skipped where not finite).
+    fn push(&mut self, r: T, w: T) {
+        if r.is_finite() && w.is_finite() && w > T::zero() {
             let t = self.t;
             self.n = self.n + T::one();
-            self.st = self.st + t;
-            self.stt = self.stt + t * t;
-            self.su = self.su + u;
-            self.stu = self.stu + t * u;
-            self.suu = self.suu + u * u;
+            self.sw = self.sw + w;
+            self.st = self.st + w * t;
+            self.stt = self.stt + w * t * t;
+            self.sr = self.sr + w * r;
+            self.str = self.str + w * t * r;
+            self.srr = self.srr + w * r * r;
         }
         self.t = self.t + T::one();
         self.remaining = self.remaining.saturating_sub(1);
+    }
+
+    /// The weighted least-squares line (needs n >= 3).
+    fn line(&self) -> Line<T> {
+        let two = T::one() + T::one();
+        let mt = self.st / self.sw;
+        let mean = self.sr / self.sw;
+        let sxx = self.stt - self.sw * mt * mt;
+        let sxy = self.str - self.sw * mt * mean;
+        let slope = if sxx > T::zero() {
+            sxy / sxx
+        } else {
+            T::zero()
+        };
+        let rss = (self.srr - self.sw * mean * mean - slope * sxy).max(T::zero());
+        Line {
+            mean,
+            slope,
+            sxx,
+            var: rss / (self.n - two),
+        }
     }
 }
 
@@ -73,14 +109,16 @@ impl<T: Real> Classifier<T> {
 struct Channel<T, const W: usize> {
     /// Body-frame readings, NaN where unusable.
     y: [T; W],
-    /// Normalised leave-one-out residuals, NaN where none.
+    /// Normalised leave-one-out residuals `u = r q`, NaN where none.
     u: [T; W],
-    /// The inverse residual std `1 / sqrt(V_i + V_-i)` of each slot (NaN where none).
+    /// The inverse residual std `q = 1 / sqrt(V_i + V_-i)` of each slot (NaN where none).
     q: [T; W],
-    sum_u: T,
+    /// The inverse residual std of the mean test, `q' = 1 / sqrt(V'_i + V'_-i)` (NaN where
+    /// none).
+    qm: [T; W],
     sum_u2: T,
-    sum_uq: T,
-    sum_qq: T,
+    /// The mean test's windows: the last W and the last W/2 residuals.
+    mw: [MeanWindow<T>; MEAN_WINDOWS],
     n_u: usize,
     last_y: T,
     run: u32,
@@ -108,10 +146,9 @@ impl<T: Real, const W: usize> Channel<T, W> {
             y: [T::nan(); W],
             u: [T::nan(); W],
             q: [T::nan(); W],
-            sum_u: T::zero(),
+            qm: [T::nan(); W],
             sum_u2: T::zero(),
-            sum_uq: T::zero(),
-            sum_qq: T::zero(),
+            mw: WINDOW_MARGIN.map(MeanWindow::new),
             n_u: 0,
             last_y: T::nan(),
             run: 0,
@@ -132,57 +169,142 @@ impl<T: Real, const W: usize> Channel<T, W> {
         }
     }
 
+    /// The raw residual `r = u / q` of `slot` (NaN where none).
+    fn r(&self, slot: usize) -> T {
+        self.u[slot] / self.q[slot]
+    }
+
     /// Writes slot `slot` (dropping the value it held from the sums).
-    fn put(&mut self, slot: usize, y: T, u: T, q: T) {
-        let old = self.u[slot];
-        if old.is_finite() {
-            let oq = self.q[slot];
-            self.sum_u = self.sum_u - old;
+    fn put(&mut self, slot: usize, y: T, u: T, q: T, qm: T) {
+        // the residual leaving each mean window (W: the slot overwritten; W/2: half a ring back)
+        for j in 0..MEAN_WINDOWS {
+            let leaving = (slot + W - (W >> j)) % W;
+            if self.u[leaving].is_finite() {
+                let oqm = self.qm[leaving];
+                self.mw[j].add(-self.r(leaving) * oqm * oqm, -(oqm * oqm));
+            }
+        }
+        if self.u[slot].is_finite() {
+            let old = self.u[slot];
             self.sum_u2 = self.sum_u2 - old * old;
-            self.sum_uq = self.sum_uq - old * oq;
-            self.sum_qq = self.sum_qq - oq * oq;
             self.n_u -= 1;
         }
         self.y[slot] = y;
         self.u[slot] = u;
         self.q[slot] = q;
+        self.qm[slot] = qm;
         if u.is_finite() {
-            self.sum_u = self.sum_u + u;
             self.sum_u2 = self.sum_u2 + u * u;
-            self.sum_uq = self.sum_uq + u * q;
-            self.sum_qq = self.sum_qq + q * q;
+            let r = self.r(slot);
+            for w in &mut self.mw {
+                w.add(r * qm * qm, qm * qm);
+            }
             self.n_u += 1;
         }
     }
 
-    /// The mean statistic `T_mean = (sum u q)^2 / sum q^2` of the window (the weighted mean
-    /// residual over its standard error; `(sum u)^2 / n` when the variances are equal).
-    fn t_mean(&self) -> T {
-        if self.sum_qq > T::zero() {
-            self.sum_uq * self.sum_uq / self.sum_qq
+    /// The larger mean statistic of the two windows, `max_j T_mean,j` (`e_w[j]`: the common
+    /// disagreement of window j's means).
+    fn t_mean(&self, e_w: &[T; MEAN_WINDOWS]) -> T {
+        let mut t = T::zero();
+        for (w, &e) in self.mw.iter().zip(e_w) {
+            t = t.max(w.t(e));
+        }
+        t
+    }
+
+    /// Recomputes the window sums exactly (drops accumulated rounding); `newest` is the slot
+    /// of the newest residual.
+    fn refresh(&mut self, newest: usize) {
+        let (mut s2, mut n) = (T::zero(), 0usize);
+        for w in &mut self.mw {
+            w.srq = T::zero();
+            w.sq = T::zero();
+        }
+        for back in 0..W {
+            let slot = (newest + W - back) % W;
+            let u = self.u[slot];
+            if u.is_finite() {
+                let qm = self.qm[slot];
+                s2 = s2 + u * u;
+                let r = self.r(slot);
+                for (j, w) in self.mw.iter_mut().enumerate() {
+                    if back < W >> j {
+                        w.add(r * qm * qm, qm * qm);
+                    }
+                }
+                n += 1;
+            }
+        }
+        self.sum_u2 = s2;
+        self.n_u = n;
+    }
+}
+
+/// The mean test's windows per channel: the last W and the last W/2 residuals (the shorter one
+/// reaches a step's full size sooner, the longer one averages more disagreement away).
+const MEAN_WINDOWS: usize = 2;
+
+/// One window of the mean test: its sums and the sensor's own disagreement of its means.
+#[derive(Clone, Copy, Debug)]
+struct MeanWindow<T> {
+    /// `sum r q'^2`.
+    srq: T,
+    /// `sum q'^2`.
+    sq: T,
+    /// The sensor's own disagreement of window means (`m^2 - 1 / sum q'^2`, winsorised,
+    /// smoothed over [`OWN_MEMORY_S`] while it does not alarm).
+    own: T,
+    /// The margin on the disagreement ([`WINDOW_MARGIN`]).
+    margin: T,
+}
+
+impl<T: Real> MeanWindow<T> {
+    fn new(margin: f64) -> Self {
+        Self {
+            srq: T::zero(),
+            sq: T::zero(),
+            own: T::zero(),
+            margin: lit(margin),
+        }
+    }
+
+    fn add(&mut self, rq: T, q2: T) {
+        self.srq = self.srq + rq;
+        self.sq = self.sq + q2;
+    }
+
+    /// The weighted mean residual `m = sum r q'^2 / sum q'^2` (NaN if none).
+    fn mean(&self) -> T {
+        self.srq / self.sq
+    }
+
+    /// The variance of `m`: `1 / sum q'^2` plus the margin times the larger of the common
+    /// disagreement `e_w` and the sensor's own.
+    fn variance(&self, e_w: T) -> T {
+        self.sq.recip() + self.margin * e_w.max(self.own)
+    }
+
+    /// `T_mean = m^2 / var(m)` (0 without residuals).
+    fn t(&self, e_w: T) -> T {
+        if self.sq > T::zero() {
+            let m = self.mean();
+            m * m / self.variance(e_w)
         } else {
             T::zero()
         }
     }
 
-    /// Recomputes the window sums exactly (drops accumulated rounding).
-    fn refresh(&mut self) {
-        let (mut s, mut s2, mut n) = (T::zero(), T::zero(), 0usize);
-        let (mut suq, mut sqq) = (T::zero(), T::zero());
-        for (&u, &q) in self.u.iter().zip(&self.q) {
-            if u.is_finite() {
-                s = s + u;
-                s2 = s2 + u * u;
-                suq = suq + u * q;
-                sqq = sqq + q * q;
-                n += 1;
-            }
+    /// Learns the own disagreement from this window's mean, counted at most as a value at
+    /// `cap` times its variance (so that a fault building up below the threshold is not
+    /// learnt), with gain `g`.
+    fn learn(&mut self, e_w: T, cap: T, g: T) {
+        let m = self.mean();
+        let se2 = self.sq.recip();
+        let own = ((m * m).min(cap * self.variance(e_w)) - se2).max(T::zero());
+        if own.is_finite() {
+            self.own = self.own + g * (own - self.own);
         }
-        self.sum_u = s;
-        self.sum_u2 = s2;
-        self.sum_uq = suq;
-        self.sum_qq = sqq;
-        self.n_u = n;
     }
 }
 
@@ -240,6 +362,12 @@ pub struct FaultTolerantFuser<T, const S: usize, const W: usize> {
     events: [[[Option<FaultEvent>; 2]; 3]; S],
     /// The common disagreement variance per axis as of each slot, `E_a + (tau |d omega/dt|)^2`.
     extra: [[T; W]; 3],
+    /// The common disagreement variance E_a per axis as of each slot (the mean test's term).
+    common_at: [[T; W]; 3],
+    /// The smoothed squared robust spread of the included sensors' window means per axis.
+    window_spread2: [[T; 3]; MEAN_WINDOWS],
+    /// The common disagreement of window means E_w per mean window and axis.
+    window_common: [[T; 3]; MEAN_WINDOWS],
     /// The smoothed squared robust spread of the corrected readings per axis.
     spread2: [T; 3],
     /// The common disagreement variance E_a per axis.
@@ -253,6 +381,8 @@ pub struct FaultTolerantFuser<T, const S: usize, const W: usize> {
     p0: T,
     /// The forgetting factor of the relative model.
     lambda: T,
+    /// The smoothing gain of each sensor's own disagreement of window means per frame.
+    own_gain: T,
 }
 
 impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
@@ -288,7 +418,8 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             filled: 0,
             since_refresh: 0,
             sample: 0,
-            thr_mean: lit(chi2_upper_quantile(1, p)),
+            // either window may alarm: half the probability each (Bonferroni)
+            thr_mean: lit(chi2_upper_quantile(1, p / MEAN_WINDOWS as f64)),
             lo_mean: lit(chi2_upper_quantile(1, pl)),
             thr_var,
             lo_var,
@@ -297,7 +428,10 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             saturation: lit(cfg.saturation_dps),
             events: [[[None; 2]; 3]; S],
             extra: [[T::zero(); W]; 3],
+            common_at: [[T::zero(); W]; 3],
             spread2: [T::nan(); 3],
+            window_spread2: [[T::nan(); 3]; MEAN_WINDOWS],
+            window_common: [[T::zero(); 3]; MEAN_WINDOWS],
             common: [T::zero(); 3],
             z_prev: [T::nan(); 3],
             rel: [Relative {
@@ -315,6 +449,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             tau2_rate2: lit((cfg.stamp_error_s * cfg.rate_hz) * (cfg.stamp_error_s * cfg.rate_hz)),
             p0: lit(cfg.relative_prior * cfg.relative_prior),
             lambda: lit(1.0 - 1.0 / (cfg.relative_memory_s * cfg.rate_hz).max(1.0)),
+            own_gain: lit(1.0 / (OWN_MEMORY_S * cfg.rate_hz).max(1.0)),
         })
     }
 
@@ -402,8 +537,9 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         self.since_refresh += 1;
         if self.since_refresh >= W {
             self.since_refresh = 0;
+            let newest = (self.head + W - 1) % W;
             for c in self.ch[..self.n].iter_mut().flatten() {
-                c.refresh();
+                c.refresh(newest);
             }
         }
         self.sample += 1;
@@ -430,42 +566,50 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         c.r_eff + self.extra[a][slot]
     }
 
-    /// Sum of weights and weighted readings over the included sensors with a usable value
-    /// in `slot`, leaving out `skip`.
-    fn sums_at(&self, a: usize, slot: usize, skip: usize) -> (T, T) {
-        let (mut sw, mut swy) = (T::zero(), T::zero());
+    /// The mean test's variance V'_i of channel `c` of axis `a` in `slot`: R_i plus E_a.
+    fn v_mean(&self, c: &Channel<T, W>, a: usize, slot: usize) -> T {
+        c.r_eff + self.common_at[a][slot]
+    }
+
+    /// Sum of weights, weighted readings and the mean test's weights `1 / V'_j` over the
+    /// included sensors with a usable value in `slot`, leaving out `skip`.
+    fn sums_at(&self, a: usize, slot: usize, skip: usize) -> (T, T, T) {
+        let (mut sw, mut swy, mut swm) = (T::zero(), T::zero(), T::zero());
         for (j, c) in self.ch[..self.n].iter().enumerate() {
             let c = &c[a];
             if j != skip && c.included && c.y[slot].is_finite() {
                 let w = self.v(c, a, slot).recip();
                 sw = sw + w;
                 swy = swy + w * c.y[slot];
+                swm = swm + self.v_mean(c, a, slot).recip();
             }
         }
-        (sw, swy)
+        (sw, swy, swm)
     }
 
     /// Recomputes the residual windows of every sensor but `skip` on axis `a` against the
-    /// current inclusion set and variances.
-    fn recompute_axis(&mut self, a: usize, skip: usize) {
+    /// current inclusion set and variances; `newest` is the slot of the newest residual.
+    fn recompute_axis(&mut self, a: usize, skip: usize, newest: usize) {
         for j in 0..self.n {
             if j == skip {
                 continue;
             }
             for slot in 0..(self.filled + 1).min(W) {
-                let (sw, swy) = self.sums_at(a, slot, j);
+                let (sw, swy, swm) = self.sums_at(a, slot, j);
                 let c = &self.ch[j][a];
                 let y = c.y[slot];
-                let (u, q) = if y.is_finite() && sw > T::zero() {
+                let (u, q, qm) = if y.is_finite() && sw > T::zero() {
                     let q = (self.v(c, a, slot) + sw.recip()).sqrt().recip();
-                    ((y - swy / sw) * q, q)
+                    let qm = (self.v_mean(c, a, slot) + swm.recip()).sqrt().recip();
+                    ((y - swy / sw) * q, q, qm)
                 } else {
-                    (T::nan(), T::nan())
+                    (T::nan(), T::nan(), T::nan())
                 };
                 self.ch[j][a].u[slot] = u;
                 self.ch[j][a].q[slot] = q;
+                self.ch[j][a].qm[slot] = qm;
             }
-            self.ch[j][a].refresh();
+            self.ch[j][a].refresh(newest);
         }
     }
 
@@ -544,7 +688,8 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                 c.pending = None;
                 c.clean = 0;
                 self.event(i, a, k, FaultAction::Excluded, kind);
-                self.recompute_axis(a, i);
+                // before this frame's residuals are written: the newest is the last frame's
+                self.recompute_axis(a, i, (self.head + W - 1) % W);
             }
         }
     }
@@ -615,6 +760,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         }
         for a in 0..3 {
             self.extra[a][slot] = self.common[a] + self.tau2_rate2 * d2;
+            self.common_at[a][slot] = self.common[a];
         }
     }
 
@@ -636,14 +782,16 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         let usable: [bool; S] = core::array::from_fn(|i| usable[i][a]);
         let gross: [Option<FaultKind>; S] = core::array::from_fn(|i| gross[i][a]);
         let extra = self.extra[a][slot];
+        let common = self.common_at[a][slot];
         // 3. leave-one-out residuals, pushed into the windows
-        let (mut sw, mut swy) = (T::zero(), T::zero());
+        let (mut sw, mut swy, mut swm) = (T::zero(), T::zero(), T::zero());
         for i in 0..n {
             let c = &self.ch[i][a];
             if c.included && usable[i] {
                 let w = (c.r_eff + extra).recip();
                 sw = sw + w;
                 swy = swy + w * rates[i][a];
+                swm = swm + (c.r_eff + common).recip();
             }
         }
         let five: T = lit(5.0);
@@ -651,17 +799,19 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             let y = rates[i][a];
             let c = &mut self.ch[i][a];
             let vi = c.r_eff + extra;
-            let wi = if c.included && usable[i] {
-                vi.recip()
+            let vm = c.r_eff + common;
+            let (wi, wm) = if c.included && usable[i] {
+                (vi.recip(), vm.recip())
             } else {
-                T::zero()
+                (T::zero(), T::zero())
             };
             let sw_o = sw - wi;
-            let (mut u, mut q) = (T::nan(), T::nan());
+            let (mut u, mut q, mut qm) = (T::nan(), T::nan(), T::nan());
             if usable[i] && sw_o > T::zero() && sw_o.is_finite() {
                 let r = y - (swy - wi * y) / sw_o;
                 let r_o = sw_o.recip();
                 q = (vi + r_o).sqrt().recip();
+                qm = (vm + (swm - wm).recip()).sqrt().recip();
                 u = r * q;
                 if c.included && u.abs() > five {
                     calm = false;
@@ -673,15 +823,18 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                     c.blk_ro = c.blk_ro + r_o + extra;
                 }
             }
-            c.put(slot, if usable[i] { y } else { T::nan() }, u, q);
+            c.put(slot, if usable[i] { y } else { T::nan() }, u, q, qm);
             if let Some(p) = c.pending.as_mut() {
-                p.push(u);
+                p.push(u / q, qm * qm);
             }
         }
         // 4. statistical tests: exclude at most the worst included sensor
         let half = W / 2;
+        self.update_window_common(a);
+        let e_w: [T; MEAN_WINDOWS] = core::array::from_fn(|j| self.window_common[j][a]);
         if self.filled + 1 >= W {
-            let mut worst: Option<(usize, T)> = None;
+            // the worst alarming sensor, and whether its mean test raised the alarm
+            let mut worst: Option<(usize, T, bool)> = None;
             let mut n_in = 0usize;
             for i in 0..n {
                 let c = &self.ch[i][a];
@@ -693,14 +846,24 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                     continue;
                 }
                 let nu = c.n_u;
-                let ratio = (c.t_mean() / self.thr_mean).max(c.sum_u2 / self.thr_var[nu - 1]);
-                if ratio > T::one() && worst.is_none_or(|(_, r)| ratio > r) {
-                    worst = Some((i, ratio));
+                let by_mean = c.t_mean(&e_w) / self.thr_mean;
+                let ratio = by_mean.max(c.sum_u2 / self.thr_var[nu - 1]);
+                if ratio > T::one() {
+                    if worst.is_none_or(|(_, r, _)| ratio > r) {
+                        worst = Some((i, ratio, by_mean >= ratio));
+                    }
+                } else {
+                    // winsorised: a window mean counts at most as a value at the readmission
+                    // quantile, so a fault building up below the threshold is not learnt
+                    let (g, lo) = (self.own_gain, self.lo_mean);
+                    for (w, &e) in self.ch[i][a].mw.iter_mut().zip(&e_w) {
+                        w.learn(e, lo, g);
+                    }
                 }
             }
-            if worst.is_some() {
+            if let Some((i, _, by_mean)) = worst {
                 calm = false;
-                self.isolate(a, n_in, &gross, &usable);
+                self.isolate(a, n_in, by_mean.then_some(i), &gross, &usable);
             }
         }
         // 5. classification of pending exclusions, readmission of clean ones
@@ -727,7 +890,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             let clean = gross[i].is_none()
                 && usable[i]
                 && nu >= half
-                && c.t_mean() < self.lo_mean
+                && c.t_mean(&e_w) < self.lo_mean
                 && c.sum_u2 < self.lo_var[nu - 1];
             let c = &mut self.ch[i][a];
             c.clean = if clean { c.clean.saturating_add(1) } else { 0 };
@@ -829,6 +992,42 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         }
     }
 
+    /// The common disagreement of window means E_w of axis `a`: the squared robust spread of
+    /// the included sensors' weighted window means `m_j` (at least 3 with half a window of
+    /// residuals), smoothed, minus twice their mean squared standard error (never below 0).
+    fn update_window_common(&mut self, a: usize) {
+        for j in 0..MEAN_WINDOWS {
+            let mut v = [T::zero(); S];
+            let (mut m, mut se2) = (0usize, T::zero());
+            for c in self.ch[..self.n].iter().map(|c| &c[a]) {
+                let w = &c.mw[j];
+                if c.included && c.n_u >= W / 2 && w.sq > T::zero() {
+                    v[m] = w.mean();
+                    se2 = se2 + w.sq.recip();
+                    m += 1;
+                }
+            }
+            if m < 3 {
+                continue;
+            }
+            let med = median(&mut v[..m]);
+            for x in &mut v[..m] {
+                *x = (*x - med).abs();
+            }
+            let mad = median(&mut v[..m]) * lit(1.482_602_218_505_602);
+            let s2 = mad * mad * lit(mad2_consistency(m));
+            let g: T = lit(WINDOW_GAIN);
+            let e = &mut self.window_spread2[j][a];
+            *e = if e.is_finite() {
+                *e + g * (s2 - *e)
+            } else {
+                s2
+            };
+            let floor = lit::<T>(COMMON_FLOOR) * se2 / count::<T>(m);
+            self.window_common[j][a] = (*e - floor).max(T::zero());
+        }
+    }
+
     /// One recursive least-squares step of every sensor's relative model with the raw
     /// readings and the raw leave-one-out consensus (`z_-i` on all three axes needed),
     /// `P <- (P - K phi^T P) / lambda`, each variance capped at the prior's.
@@ -849,7 +1048,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             if !(0..3).all(|a| raw[a].is_finite() && usable[i][a] && self.ch[i][a].included) {
                 continue;
             }
-            let q = [0, 1, 2].map(|a| self.ch[i][a].q[slot]);
+            let q = [0, 1, 2].map(|a| self.ch[i][a].qm[slot]);
             if !q.iter().all(|q| q.is_finite()) {
                 continue;
             }
@@ -946,21 +1145,28 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         }
     }
 
-    /// An included sensor of axis `a` alarms: exclude the one whose removal leaves the most
-    /// consistent set (solution separation). At [`FaultConfig::min_included`] instead try to
+    /// An included sensor of axis `a` alarms: exclude `by_mean` (the worst sensor, when its
+    /// mean test raised the alarm), else the one whose removal leaves the most consistent set
+    /// (solution separation). At [`FaultConfig::min_included`] instead try to
     /// swap an included sensor for a statistically excluded one when that at least halves the
     /// set's inconsistency (a healthy sensor excluded while two sensors failed at once).
     fn isolate(
         &mut self,
         a: usize,
         n_in: usize,
+        by_mean: Option<usize>,
         gross: &[Option<FaultKind>; S],
         usable: &[bool; S],
     ) {
         let k = self.sample;
         let inc = self.included_mask(a);
         let mut best: Option<(usize, Option<usize>, T)> = None;
-        if n_in > self.cfg.min_included {
+        if let Some(i) = by_mean.filter(|_| n_in > self.cfg.min_included) {
+            // a bias: the sensor with the largest normalised window mean (a step pulls every
+            // other residual by only w_i / sum w of it, while vibration of another sensor can
+            // dominate the per-sample consistency of the window)
+            best = Some((i, None, T::zero()));
+        } else if n_in > self.cfg.min_included {
             for i in 0..self.n {
                 if inc & (1 << i) != 0 {
                     let c = self.inconsistency(a, inc & !(1 << i));
@@ -1007,7 +1213,8 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         c.excluded_at = k;
         c.clean = 0;
         c.pending = Some(Classifier::new(self.cfg.classify_samples.max(W as u32)));
-        self.recompute_axis(a, if swap_in.is_some() { usize::MAX } else { i });
+        let skip = if swap_in.is_some() { usize::MAX } else { i };
+        self.recompute_axis(a, skip, self.head);
     }
 
     /// Burst, ramp, step or transient for sensor `i` on axis `a` (newest residual in `slot`).
@@ -1017,35 +1224,26 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
     /// through every residual since the exclusion (`p`), whose longer span resolves slow ramps.
     fn classify(&self, p: &Classifier<T>, i: usize, a: usize, slot: usize) -> FaultKind {
         let c = &self.ch[i][a];
-        let two = T::one() + T::one();
-        let mut q = Classifier::<T>::new(0);
+        // the last W residuals with the variance test's weights q^2 (the full V_i + V_-i)
+        let mut last = Classifier::<T>::new(0);
         for k in 0..W {
-            q.push(c.u[(slot + 1 + k) % W]);
+            let s = (slot + 1 + k) % W;
+            last.push(c.r(s), c.q[s] * c.q[s]);
         }
-        if q.n < count::<T>(8) || p.n < count::<T>(8) {
+        if last.n < count::<T>(8) || p.n < count::<T>(8) {
             return FaultKind::Transient;
         }
-        let line = |p: &Classifier<T>| {
-            let sxx = p.stt - p.st * p.st / p.n;
-            let sxy = p.stu - p.st * p.su / p.n;
-            let b = if sxx > T::zero() {
-                sxy / sxx
-            } else {
-                T::zero()
-            };
-            let rss = (p.suu - p.su * p.su / p.n - b * sxy).max(T::zero());
-            (p.su / p.n, b, sxx, rss / (p.n - two))
-        };
-        let (_, _, _, v) = line(&q);
-        if v > self.cls_var {
+        if last.line().var > self.cls_var {
             return FaultKind::Burst;
         }
-        let (mean, b, sxx, _) = line(p);
-        let se_b = (v / sxx).sqrt();
-        if b.abs() > self.cls_z * se_b && b * mean > T::zero() {
+        // every residual since the exclusion with the mean test's weights q'^2; the scatter
+        // about the line is measured, so the significance does not rest on V'
+        let l = p.line();
+        let v = l.var.max(lit(1e-24));
+        if l.slope.abs() > self.cls_z * (v / l.sxx).sqrt() && l.slope * l.mean > T::zero() {
             return FaultKind::Ramp;
         }
-        if mean.abs() * p.n.sqrt() > self.cls_z * v.sqrt().max(lit(1e-12)) {
+        if l.mean.abs() * p.sw.sqrt() > self.cls_z * v.sqrt() {
             return FaultKind::Step;
         }
         FaultKind::Transient
@@ -1060,6 +1258,15 @@ const COMMON_GAIN: f64 = 0.125;
 /// mean variance: on white noise it stays below (its relative std is about 0.4), so sensors that
 /// agree as calibrated keep their calibrated tolerance.
 const COMMON_FLOOR: f64 = 2.0;
+/// Memory of each sensor's own disagreement of window means, s: long against a fault's onset
+/// (which it must not learn) and short against the log.
+const OWN_MEMORY_S: f64 = 10.0;
+/// The mean test's margin on the disagreement of window means, `k_L` for the windows W and W/2:
+/// real window means are heavier-tailed than normal. The smallest pair tried (2/6, 2/10, 3/10,
+/// 4/8, 4/12) at which both healthy robot runs and their ten 4-IMU subsets log no exclusion.
+const WINDOW_MARGIN: [f64; MEAN_WINDOWS] = [4.0, 12.0];
+/// Gain of the exponential smoothing of the squared spread of window means per frame.
+const WINDOW_GAIN: f64 = 0.125;
 
 /// `1 / E[(1.4826 MAD_m)^2]` for m standard normal values: makes the squared MAD of m sensors
 /// an unbiased variance estimate. Monte Carlo, 4e5 draws per m (seeded); m >= 10 uses 1 (the

@@ -31,7 +31,8 @@
 //!    ```
 //!
 //!    (`sigma_theta` = [`FaultConfig::relative_prior`], `lambda = 1 - 1/(T rate)` with T =
-//!    [`FaultConfig::relative_memory_s`]; a variance above the prior's is scaled back, row and
+//!    [`FaultConfig::relative_memory_s`]; v from the mean test's variances V' below, without the
+//!    zero-mean stamp term, so the model follows a sensor's scale error within seconds; a variance above the prior's is scaled back, row and
 //!    column, which keeps P positive definite and stops wind-up without excitation). Only the consensus axes above 10 residual standard deviations enter
 //!    phi (the others are set to 0): noise in a regressor would bias its coefficient toward -1
 //!    (errors in variables; under 1 % at that level). The model learns only in frames where no included sensor alarms and
@@ -64,9 +65,13 @@
 //! ```
 //!
 //! with R_i its own adapted variance (below); X is kept per slot of the window, so the
-//! windows recomputed after an exclusion use the values of their time. On the robot logs
-//! (tau = 4.8 ms) this leaves no exclusion on either healthy run, and the largest test
-//! statistic stays below its threshold.
+//! windows recomputed after an exclusion use the values of their time. V_i is the variance of
+//! a single sample: the variance test and the fusion weights use it. It is pessimistic for a
+//! mean over many samples: the stamp term and vibration are zero-mean and change sign within
+//! tens of milliseconds (measured on the driving run: the normalised residuals have a std of
+//! 0.14-0.40, not 1), while a sensor's own relative error (an unlearnt scale in a turn, a mount
+//! that flexes) persists. The mean test therefore has its own model of the variance of a
+//! window mean (below).
 //!
 //! # Detection (per sensor i, body axis a, sample k)
 //!
@@ -79,22 +84,40 @@
 //! r_i  = y^_i - z_-i,   q_i = 1 / sqrt(V_i + V_-i),   u_i = r_i q_i  ~ N(0, 1)
 //! ```
 //!
-//! Over the last W samples (n of them with a residual), two chi-squared statistics:
+//! The variance test over the last W samples (n of them with a residual):
 //!
 //! ```text
-//! T_mean = (sum u q)^2 / sum q^2  ~ chi2(1)   a bias: step, ramp, stuck while moving
 //! T_var  =  sum u^2               ~ chi2(n)   a variance jump: noise burst (any large fault)
 //! ```
 //!
-//! (T_mean is the inverse-variance weighted mean residual over its standard error: samples in
-//! quiet stretches count more than those in vibration; with equal variances it is
-//! `(sum u)^2 / n`.)
+//! The mean test, over two windows L = W and L = W/2 (the shorter reaches a step's full size
+//! sooner, the longer averages more disagreement away), with the per-sample variance without
+//! the stamp term, `V'_i = R_i + E_a`, `q'_i = 1 / sqrt(V'_i + V'_-i)`:
+//!
+//! ```text
+//! m_i,L = sum r q'^2 / sum q'^2            the weighted mean residual of the window
+//! T_mean,L = m_i,L^2 / (1 / sum q'^2 + k_L max(E_w,L, O_i,L))  ~ chi2(1)
+//! ```
+//!
+//! - E_w,L, the common disagreement of window means: the squared robust spread of the
+//!   included sensors' window means (`(1.4826 MAD)^2 c_m`, at least 3 sensors), smoothed with
+//!   gain 1/8 per frame, minus twice their mean `1 / sum q'^2` (never below 0);
+//! - O_i,L, the sensor's own disagreement of window means: `m_i,L^2 - 1 / sum q'^2` smoothed
+//!   over 10 s while the sensor does not alarm, each value winsorised at the readmission
+//!   quantile of the current variance, so that a fault building up below the threshold is not
+//!   learnt (its growth is at most a few percent per second);
+//! - k_L, the margin for window means heavier-tailed than normal: 4 for W and 12 for W/2. The
+//!   smallest pair of those tried (2/6, 2/10, 3/10, 4/8, 4/12) at which both healthy robot
+//!   runs and all ten of their 4-IMU subsets log no exclusion (the driving run's mounts flex:
+//!   imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at 51 s).
 //!
 //! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
-//! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]). A
-//! faulty sensor pulls every leave-one-out residual of the others by `d w_i / sum w`, so the
-//! sensor to exclude is chosen by solution separation: per axis and sample at most one, the one
-//! whose removal leaves the most consistent set over the window,
+//! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]; each
+//! mean window at `p_fa / 2`). A faulty sensor pulls every leave-one-out residual of the others
+//! by `d w_i / sum w`. When the worst alarming sensor's mean test raised the alarm (a bias), it
+//! is the one excluded: its normalised window mean is the largest. Otherwise (a variance jump)
+//! the sensor to exclude is chosen by solution separation: per axis and sample at most one, the
+//! one whose removal leaves the most consistent set over the window,
 //!
 //! ```text
 //! argmin_i  C(A \ i),   C(A) = sum_k sum_{j in A} (y_j - z_A)^2 / R_j  /  sum_k (|A_k| - 1)
@@ -128,14 +151,19 @@
 //!
 //! A statistical exclusion is classified [`FaultConfig::classify_samples`] samples after it (at
 //! least W; the event is emitted then, carrying the sample at which the sensor was excluded).
-//! `v` is the residual variance ratio about the least-squares line through the last W residuals
-//! (all after the exclusion, recomputed against the final inclusion set); `mean u` and the slope
-//! `b` come from the line `u = c + b t` through all n residuals since the exclusion:
-//! - *burst* if `v` exceeds its chi2(W-2)/(W-2) quantile at `p = 1e-3` (variance jump);
-//! - else *ramp* if the slope is significant (`|b| / se(b) > z_{0.5e-3}`) and grows the mean
+//! Both lines are weighted least-squares lines `r = c + b t` through the raw residuals:
+//! - *burst* if the weighted residual variance `v` about the line through the last W residuals
+//!   (all after the exclusion, recomputed against the final inclusion set; weights q^2, the
+//!   full V) exceeds its chi2(W-2)/(W-2) quantile at `p = 1e-3` (variance jump);
+//! - else, from the line through all n residuals since the exclusion (weights q'^2, with its
+//!   own measured scatter `v'` about the line, so the significance does not rest on V'):
+//!   *ramp* if the slope is significant (`|b| / se(b) > z_{0.5e-3}`) and grows the mean
 //!   residual (`b mean > 0`);
-//! - else *step* if the mean is significant (`|mean u| sqrt(n / v) > z_{0.5e-3}`);
+//! - else *step* if the weighted mean is significant (`|mean| sqrt(sum q'^2 / v') > z_{0.5e-3}`);
 //! - else *transient* (the inconsistency vanished).
+//!
+//! (Weighting matters: a step normalised by the per-sample V, which swings with the angular
+//! acceleration, scatters like a burst.)
 //!
 //! A raw condition present at that time (dead, saturation, stuck) takes precedence.
 //!
