@@ -1,9 +1,10 @@
 //! One block of whole lines parsed into rows: every line goes through the fast path of plain
-//! numeric rows ([`RowRules::fast_row`]) and, when that declines, through the full row rules
+//! numeric rows ([`FastRows`]) and, when that declines, through the full row rules
 //! (split, exact time, numbers), which also give the error. The block keeps its bytes, so that a
 //! cell's text, or the exact reason a cell is not a number, can be had later for any row.
 use std::ops::Range;
 
+use super::fast::FastRows;
 use super::pipeline::Plan;
 use super::row::{RowRules, SKIP, check_order, data_range};
 use crate::error::Reason;
@@ -57,8 +58,6 @@ pub(crate) struct Rows {
     pub end_byte: u64,
     /// Rows read by the fast path.
     pub fast_rows: usize,
-    /// The fast path's divisors per column (a buffer kept for the next block).
-    divisors: Vec<Vec<f64>>,
 }
 
 impl Rows {
@@ -73,7 +72,6 @@ impl Rows {
             error: None,
             end_byte: 0,
             fast_rows: 0,
-            divisors: Vec::new(),
         }
     }
 
@@ -82,10 +80,8 @@ impl Rows {
     fn reset(&mut self, columns: usize, first_line: u64, end_byte: u64) {
         self.block.t_ns.clear();
         self.block.lines.clear();
-        for v in [&mut self.block.values, &mut self.divisors] {
-            v.resize_with(columns, Vec::new);
-            v.iter_mut().for_each(Vec::clear);
-        }
+        self.block.values.resize_with(columns, Vec::new);
+        self.block.values.iter_mut().for_each(Vec::clear);
         self.spans.clear();
         self.first_line = first_line;
         self.first_nan = None;
@@ -148,16 +144,17 @@ pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte:
     let rules = plan.rules.rules();
     let wanted = &plan.wanted;
     let (slots, once) = slots(rules.columns.len(), wanted);
-    let slots = (once && plan.fast_path).then_some(slots);
+    let fast = (once && plan.fast_path)
+        .then(|| FastRows::new(rules, slots))
+        .flatten();
     rows.reset(wanted.len(), first_line, end_byte);
     let bytes = std::mem::take(&mut rows.bytes);
-    let mut divisors = std::mem::take(&mut rows.divisors);
     // room for the rows the first line suggests (a tenth more)
     let first_len = memchr::memchr(b'\n', &bytes)
         .map_or(bytes.len(), |i| i + 1)
         .max(1);
     let estimate = bytes.len() / first_len + bytes.len() / first_len / 10 + 1;
-    for column in rows.block.values.iter_mut().chain(divisors.iter_mut()) {
+    for column in rows.block.values.iter_mut() {
         column.reserve(estimate);
     }
     rows.block.lines.reserve(estimate);
@@ -167,9 +164,6 @@ pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte:
     if !matches!(rules.time, super::reader::TimeSource::None) {
         rows.block.t_ns.reserve(estimate);
     }
-    // the divisors of the fast path's quotients, divided once the block is read
-    let mut scratch = vec![0.0; wanted.len()];
-    let mut scratch_d = vec![1.0; wanted.len()];
     let mut cells: Vec<Range<usize>> = Vec::with_capacity(rules.columns.len());
     let mut start = 0;
     let mut line_no = first_line;
@@ -177,22 +171,16 @@ pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte:
     while start < bytes.len() {
         let no = line_no;
         line_no += 1;
-        let fast = slots
-            .as_deref()
-            .and_then(|s| rules.fast_row(&bytes[start..], s, &mut scratch, &mut scratch_d));
-        let fast_row = fast.is_some();
-        let (span, t) = match fast {
-            Some((t, len, taken)) => {
-                for (column, &v) in rows.block.values.iter_mut().zip(&scratch) {
-                    column.push(v);
-                }
-                for (column, &d) in divisors.iter_mut().zip(&scratch_d) {
-                    column.push(d);
-                }
-                let span = start..start + len;
-                start += taken;
+        let row = fast
+            .as_ref()
+            .and_then(|f| f.row(&bytes[start..], &mut rows.block.values));
+        let fast_row = row.is_some();
+        let (span, t) = match row {
+            Some(row) => {
+                let span = start..start + row.len;
+                start += row.taken;
                 rows.fast_rows += 1;
-                (span, t)
+                (span, row.t_ns)
             }
             None => {
                 let end = memchr::memchr(b'\n', &bytes[start..]).map_or(bytes.len(), |i| start + i);
@@ -204,12 +192,7 @@ pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte:
                 let span = raw_start + range.start..raw_start + range.end;
                 let line = &bytes[span.clone()];
                 match full_row(rules, wanted, line, &mut cells, &mut rows.block.values) {
-                    Ok(t) => {
-                        for column in divisors.iter_mut() {
-                            column.push(1.0);
-                        }
-                        (span, t)
-                    }
+                    Ok(t) => (span, t),
                     Err(reason) => {
                         rows.error = Some((no, reason));
                         break;
@@ -220,7 +203,7 @@ pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte:
         if let Some(t) = t {
             if let Err(reason) = check_order(previous, t) {
                 // the row's values were pushed: take them back
-                for column in rows.block.values.iter_mut().chain(divisors.iter_mut()) {
+                for column in rows.block.values.iter_mut() {
                     column.pop();
                 }
                 rows.error = Some((no, reason));
@@ -244,13 +227,7 @@ pub(crate) fn parse_rows(plan: &Plan, mut rows: Rows, first_line: u64, end_byte:
             rows.spans.push(span);
         }
     }
-    for (column, d) in rows.block.values.iter_mut().zip(&divisors) {
-        for (v, d) in column.iter_mut().zip(d) {
-            *v /= d;
-        }
-    }
     rows.bytes = bytes;
-    rows.divisors = divisors;
     rows
 }
 

@@ -4,8 +4,8 @@
 //!
 //! How the rows are read, fast: past the header the file is cut into blocks of whole lines
 //! (`pipeline.rs`), parsed on worker threads and handed back in file order; within a block
-//! (`block.rs`) each line first tries the fast path of plain numeric rows (`row.rs`,
-//! `RowRules::fast_row`: decimals scanned eight digits at a time and converted by Clinger's
+//! (`block.rs`) each line first tries the fast path of plain numeric rows (`fast.rs`,
+//! settled once per block: decimals scanned eight digits at a time and converted by Clinger's
 //! exact rule, `number.rs`), and any other line goes through the full rules, which also give
 //! the errors. Both paths round correctly, so a value never depends on which read it (tested
 //! line by line on generated text). [`bulk`] hands whole columns to `mimu allan`; the
@@ -14,6 +14,7 @@
 mod block;
 pub mod bulk;
 pub mod dialect;
+mod fast;
 pub mod names;
 mod number;
 mod pipeline;

@@ -5,13 +5,13 @@
 use std::ops::Range;
 
 use super::dialect::{Separator, split};
-use super::number::{parse_f64, scan};
+use super::number::parse_f64;
 use super::reader::{Column, TimeSource};
 use super::time::{Decimal, ns_to_s};
 use super::units::TimeUnit;
 use crate::error::Reason;
 
-/// The slot of a column that [`RowRules::fast_row`] does not read.
+/// The slot of a column that the fast path ([`super::fast::FastRows`]) does not read.
 pub(crate) const SKIP: usize = usize::MAX;
 
 /// What the header decided, owned, for the worker threads of [`super::pipeline`].
@@ -180,86 +180,6 @@ impl RowRules<'_> {
         }
     }
 
-    /// The fast path of a whole data row, for the plain lines loggers write: `bytes` starts at a
-    /// line whose cells are short decimals joined by the separator, without blanks or quotes,
-    /// ended by `\n`, `\r\n` or the end of `bytes`. `slots[k]` is where column `k`'s value goes
-    /// ([`SKIP`]: not read), as the exact quotient `values[slot] / divisors[slot]`
-    /// ([`super::number::Scanned::exact_quotient`]: the caller divides). Returns the stamp (`None` without a time column), the
-    /// length of the line and the bytes it takes with its line end; `None` when the line is
-    /// anything else, and then [`RowRules::split`], [`RowRules::time`] and
-    /// [`RowRules::number`] read it (and give its error). Where both read a line, they give the
-    /// same stamp and values to the bit (`number.rs`).
-    #[inline]
-    pub fn fast_row(
-        &self,
-        bytes: &[u8],
-        slots: &[usize],
-        values: &mut [f64],
-        divisors: &mut [f64],
-    ) -> Option<(Option<i64>, usize, usize)> {
-        let sep = match (self.plain, self.separator) {
-            (true, _) => b'\n',
-            (false, Separator::Comma) => b',',
-            (false, Separator::Semicolon) => b';',
-            (false, Separator::Tab) => b'\t',
-            (false, Separator::Whitespace) => return None,
-        };
-        let (time_column, time_unit) = match self.time {
-            TimeSource::None => (usize::MAX, TimeUnit::S),
-            TimeSource::Column { index, unit, .. } => (*index, *unit),
-            TimeSource::SecNanosec { .. } => return None,
-        };
-        let mut t_ns = None;
-        let mut at = 0;
-        for (k, &slot) in slots.iter().enumerate() {
-            if k > 0 {
-                if bytes.get(at) != Some(&sep) {
-                    return None;
-                }
-                at += 1;
-            }
-            let rest = &bytes[at..];
-            if k == time_column || slot != SKIP {
-                let s = scan(rest)?;
-                if k == time_column {
-                    if self.check_integral && !s.integral {
-                        return None;
-                    }
-                    t_ns = Some(stamp_ns(&s, time_unit)?);
-                }
-                if slot != SKIP {
-                    (values[slot], divisors[slot]) = s.exact_quotient()?;
-                }
-                at += s.len;
-            } else {
-                // a cell that is not read: up to the next separator, with no quote in it
-                let len = rest
-                    .iter()
-                    .position(|&b| b == sep || matches!(b, b'"' | b'\n' | b'\r'))
-                    .unwrap_or(rest.len());
-                if rest.get(len) == Some(&b'"') {
-                    return None;
-                }
-                at += len;
-            }
-        }
-        // what the full rules trim or skip: blanks around the line, a comment, an empty line
-        let line = &bytes[..at];
-        if line
-            .first()
-            .is_none_or(|&b| b == b'#' || b.is_ascii_whitespace())
-            || line.last().is_some_and(u8::is_ascii_whitespace)
-        {
-            return None;
-        }
-        match bytes.get(at..) {
-            Some([]) => Some((t_ns, at, at)),
-            Some([b'\n', ..]) => Some((t_ns, at, at + 1)),
-            Some([b'\r', b'\n', ..]) => Some((t_ns, at, at + 2)),
-            _ => None,
-        }
-    }
-
     /// Cell `k` as a finite number; an empty cell is an error too.
     pub fn required(&self, line: &[u8], cells: &[Range<usize>], k: usize) -> Result<f64, Reason> {
         self.number(line, cells, k)?
@@ -269,25 +189,6 @@ impl RowRules<'_> {
                 cell: String::new(),
             })
     }
-}
-
-/// A scanned time cell in `unit` as integer nanoseconds, exactly as [`Decimal::to_ns`] gives
-/// it: in `i64` when the power of ten is whole and small, else through `Decimal`.
-#[inline]
-fn stamp_ns(s: &super::number::Scanned, unit: TimeUnit) -> Option<i64> {
-    let p = s.exponent - s.fraction_digits as i32 + unit.ns_exponent();
-    if (0..=18).contains(&p) && s.mantissa <= i64::MAX as u64 {
-        let m = s.mantissa as i64;
-        let v = m.checked_mul(10i64.pow(p as u32))?;
-        return Some(if s.negative { -v } else { v });
-    }
-    let mantissa = i128::from(s.mantissa);
-    Decimal {
-        mantissa: if s.negative { -mantissa } else { mantissa },
-        exponent: s.exponent.checked_sub(s.fraction_digits as i32)?,
-        integral: s.integral,
-    }
-    .to_ns(unit)
 }
 
 /// The order check of consecutive stamps: each must be later than the one before.
