@@ -76,8 +76,8 @@ pub fn analyze_threads(
 pub const MIN_FIT_TAUS: usize = 5;
 
 /// mimu-allan's weighted fit of the IEEE 952 terms to an OADEV curve, or, on a curve of fewer
-/// than [`MIN_FIT_TAUS`] taus (a log of a few tens of samples), every term absent with that
-/// reason: the deviations stand, the terms are not made up.
+/// than [`MIN_FIT_TAUS`] taus (a log of a few tens of samples, or a coarse tau grid), every
+/// term absent with that reason: the deviations stand, the terms are not made up.
 ///
 /// # Examples
 /// ```
@@ -97,7 +97,7 @@ pub fn noise_fit(
         return fit::weighted_fit(points, confidence, units);
     }
     let why = format!(
-        "the curve has {} taus, too few for the five-term fit (at least {MIN_FIT_TAUS}): the log is too short for this term",
+        "the curve has {} taus, too few for the five-term fit (at least {MIN_FIT_TAUS}): the log is too short for this term, or the --taus grid too coarse",
         points.len()
     );
     let term = |unit: &str| Term {
