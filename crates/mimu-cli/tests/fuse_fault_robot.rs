@@ -7,7 +7,7 @@
 //!   (talbot 45 s, csl 20 s after the first fused stamp): a stuck output (the last reading
 //!   repeated), a bias step of 0.05 rad/s on its z axis, a noise burst of 0.3 rad/s on every
 //!   axis, a dead sensor that stops reporting (its file ends), and a dead sensor that reads 0;
-//!   each but the step is excluded within 0.3 s of the onset, no other IMU is excluded, and the
+//!   each is excluded within 0.3 s of the onset, no other IMU is excluded, and the
 //!   fused error from the onset on against the fault-tolerant fusion of the healthy run is at
 //!   most a quarter of plain MMSE's on the faulty log. A sensor whose file ends is masked by
 //!   plain MMSE too (the grid goes on without it), so there the two errors are alike and the
@@ -16,7 +16,7 @@
 //! - the step, the hardest of them (0.05 rad/s against healthy disagreements of window means up
 //!   to 0.03 rad/s in the driving run's vibration), on each axis at 20 onsets (talbot every 5 s
 //!   from 5 to 65 s, csl every 5 s from 5 to 35 s; 60 cases): never a healthy IMU excluded,
-//!   every case within 0.6 s, at least 85 % within 0.3 s and 90 % classified `step` (measured:
+//!   every case within 0.6 s, at least 90 % within 0.3 s and 90 % classified `step` (measured:
 //!   see the test's output);
 //! - every 4-IMU subset of both healthy runs (10 more arrays) logs no exclusion either.
 //!
@@ -225,14 +225,8 @@ fn run(run: &str, onset_s: f64) {
             excl.iter().all(|e| e.0 == FAULTY),
             "{run} {fault:?}: a healthy IMU excluded: {excl:?}"
         );
-        // the step's latency is checked over many onsets in `step_at_many_onsets`
-        let limit_s = if matches!(fault, Fault::Step(_)) {
-            0.6
-        } else {
-            0.3
-        };
         assert!(
-            first >= onset_s - 1e-6 && first - onset_s <= limit_s,
+            first >= onset_s - 1e-6 && first - onset_s <= 0.3,
             "{run} {fault:?}: first exclusion at {first} s, onset {onset_s} s"
         );
         match fault {
@@ -260,7 +254,7 @@ fn csl_wlk_run1_healthy_and_with_injected_faults() {
 }
 
 /// The step on each axis of imu3 at 20 onsets over both runs: no healthy IMU excluded, every
-/// case within 0.6 s, at least 85 % within 0.3 s and 90 % classified `step`.
+/// case within 0.6 s, at least 90 % within 0.3 s and 90 % classified `step`.
 #[test]
 fn step_at_many_onsets() {
     let data = robot_data();
@@ -308,7 +302,7 @@ fn step_at_many_onsets() {
     );
     assert_eq!(latencies.len(), 60);
     assert!(
-        fast * 100 >= 85 * latencies.len(),
+        fast * 100 >= 90 * latencies.len(),
         "{fast} of {}",
         latencies.len()
     );

@@ -117,7 +117,7 @@ struct Channel<T, const W: usize> {
     /// none).
     qm: [T; W],
     sum_u2: T,
-    /// The mean test's windows: the last W and the last W/2 residuals.
+    /// The mean test's windows: the last W, W/2 and W/4 residuals.
     mw: [MeanWindow<T>; MEAN_WINDOWS],
     n_u: usize,
     last_y: T,
@@ -176,7 +176,7 @@ impl<T: Real, const W: usize> Channel<T, W> {
 
     /// Writes slot `slot` (dropping the value it held from the sums).
     fn put(&mut self, slot: usize, y: T, u: T, q: T, qm: T) {
-        // the residual leaving each mean window (W: the slot overwritten; W/2: half a ring back)
+        // the residual leaving each mean window (W: the slot overwritten; W >> j: that far back)
         for j in 0..MEAN_WINDOWS {
             let leaving = (slot + W - (W >> j)) % W;
             if self.u[leaving].is_finite() {
@@ -203,7 +203,7 @@ impl<T: Real, const W: usize> Channel<T, W> {
         }
     }
 
-    /// The larger mean statistic of the two windows, `max_j T_mean,j` (`e_w[j]`: the common
+    /// The largest mean statistic of the windows, `max_j T_mean,j` (`e_w[j]`: the common
     /// disagreement of window j's means).
     fn t_mean(&self, e_w: &[T; MEAN_WINDOWS]) -> T {
         let mut t = T::zero();
@@ -241,9 +241,9 @@ impl<T: Real, const W: usize> Channel<T, W> {
     }
 }
 
-/// The mean test's windows per channel: the last W and the last W/2 residuals (the shorter one
-/// reaches a step's full size sooner, the longer one averages more disagreement away).
-const MEAN_WINDOWS: usize = 2;
+/// The mean test's windows per channel: the last W, W/2 and W/4 residuals (a shorter one
+/// reaches a step's full size sooner, a longer one averages more disagreement away).
+const MEAN_WINDOWS: usize = 3;
 
 /// One window of the mean test: its sums and the sensor's own disagreement of its means.
 #[derive(Clone, Copy, Debug)]
@@ -1261,10 +1261,12 @@ const COMMON_FLOOR: f64 = 2.0;
 /// Memory of each sensor's own disagreement of window means, s: long against a fault's onset
 /// (which it must not learn) and short against the log.
 const OWN_MEMORY_S: f64 = 10.0;
-/// The mean test's margin on the disagreement of window means, `k_L` for the windows W and W/2:
-/// real window means are heavier-tailed than normal. The smallest pair tried (2/6, 2/10, 3/10,
-/// 4/8, 4/12) at which both healthy robot runs and their ten 4-IMU subsets log no exclusion.
-const WINDOW_MARGIN: [f64; MEAN_WINDOWS] = [4.0, 12.0];
+/// The mean test's margin on the disagreement of window means, `k_L` for the windows W, W/2 and
+/// W/4: real window means are heavier-tailed than normal. For W and W/2 the smallest pair tried
+/// (2/6, 2/10, 3/10, 4/8, 4/12) at which both healthy robot runs and their ten 4-IMU subsets log
+/// no exclusion; for W/4, with those, 6 gives exclusions on the healthy runs and 7.5 does not:
+/// 9 keeps a fifth above it (12 and 36 were slower on steps).
+const WINDOW_MARGIN: [f64; MEAN_WINDOWS] = [4.0, 12.0, 9.0];
 /// Gain of the exponential smoothing of the squared spread of window means per frame.
 const WINDOW_GAIN: f64 = 0.125;
 

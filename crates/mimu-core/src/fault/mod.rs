@@ -90,8 +90,8 @@
 //! T_var  =  sum u^2               ~ chi2(n)   a variance jump: noise burst (any large fault)
 //! ```
 //!
-//! The mean test, over two windows L = W and L = W/2 (the shorter reaches a step's full size
-//! sooner, the longer averages more disagreement away), with the per-sample variance without
+//! The mean test, over three windows L = W, W/2 and W/4 (a shorter one reaches a step's full
+//! size sooner, a longer one averages more disagreement away), with the per-sample variance without
 //! the stamp term, `V'_i = R_i + E_a`, `q'_i = 1 / sqrt(V'_i + V'_-i)`:
 //!
 //! ```text
@@ -106,14 +106,17 @@
 //!   over 10 s while the sensor does not alarm, each value winsorised at the readmission
 //!   quantile of the current variance, so that a fault building up below the threshold is not
 //!   learnt (its growth is at most a few percent per second);
-//! - k_L, the margin for window means heavier-tailed than normal: 4 for W and 12 for W/2. The
-//!   smallest pair of those tried (2/6, 2/10, 3/10, 4/8, 4/12) at which both healthy robot
-//!   runs and all ten of their 4-IMU subsets log no exclusion (the driving run's mounts flex:
-//!   imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at 51 s).
+//! - k_L, the margin for window means heavier-tailed than normal: 4 for W, 12 for W/2 and 9
+//!   for W/4. For W and W/2 the smallest pair of those tried (2/6, 2/10, 3/10, 4/8, 4/12) at
+//!   which both healthy robot runs and all ten of their 4-IMU subsets log no exclusion (the
+//!   driving run's mounts flex: imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at 51 s);
+//!   for W/4, 6 gives exclusions there and 7.5 does not, 9 keeps a fifth above that. At the
+//!   robot logs' 100 Hz, W/4 is 0.16 s: it takes a 0.05 rad/s step within 0.3 s where the longer
+//!   windows, held back by the disagreement in motion, need up to 0.5 s.
 //!
 //! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
 //! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]; each
-//! mean window at `p_fa / 2`). A faulty sensor pulls every leave-one-out residual of the others
+//! mean window at `p_fa / 3`). A faulty sensor pulls every leave-one-out residual of the others
 //! by `d w_i / sum w`. When the worst alarming sensor's mean test raised the alarm (a bias), it
 //! is the one excluded: its normalised window mean is the largest. Otherwise (a variance jump)
 //! the sensor to exclude is chosen by solution separation: per axis and sample at most one, the
