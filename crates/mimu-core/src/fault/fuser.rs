@@ -975,20 +975,8 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             if m < 2 {
                 continue;
             }
-            let med = median(&mut v[..m]);
-            for x in &mut v[..m] {
-                *x = (*x - med).abs();
-            }
-            let mad = median(&mut v[..m]) * lit(1.482_602_218_505_602);
-            let s2 = mad * mad * lit(mad2_consistency(m));
-            let e = &mut self.spread2[a];
-            *e = if e.is_finite() {
-                *e + g * (s2 - *e)
-            } else {
-                s2
-            };
             let floor = lit::<T>(COMMON_FLOOR) * r_sum / count::<T>(m);
-            self.common[a] = (*e - floor).max(T::zero());
+            self.common[a] = smoothed_spread(&mut v[..m], &mut self.spread2[a], g, floor);
         }
     }
 
@@ -1010,21 +998,13 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             if m < 3 {
                 continue;
             }
-            let med = median(&mut v[..m]);
-            for x in &mut v[..m] {
-                *x = (*x - med).abs();
-            }
-            let mad = median(&mut v[..m]) * lit(1.482_602_218_505_602);
-            let s2 = mad * mad * lit(mad2_consistency(m));
-            let g: T = lit(WINDOW_GAIN);
-            let e = &mut self.window_spread2[j][a];
-            *e = if e.is_finite() {
-                *e + g * (s2 - *e)
-            } else {
-                s2
-            };
             let floor = lit::<T>(COMMON_FLOOR) * se2 / count::<T>(m);
-            self.window_common[j][a] = (*e - floor).max(T::zero());
+            self.window_common[j][a] = smoothed_spread(
+                &mut v[..m],
+                &mut self.window_spread2[j][a],
+                lit(WINDOW_GAIN),
+                floor,
+            );
         }
     }
 
@@ -1258,6 +1238,24 @@ const COMMON_GAIN: f64 = 0.125;
 /// mean variance: on white noise it stays below (its relative std is about 0.4), so sensors that
 /// agree as calibrated keep their calibrated tolerance.
 const COMMON_FLOOR: f64 = 2.0;
+/// One step of a smoothed robust spread: `e <- e + g (s2 - e)` (the first value taken as it
+/// is) with `s2 = (1.4826 MAD)^2 c_m` of the m values `v` (reordered); returns `e - floor`,
+/// never below 0.
+fn smoothed_spread<T: Real>(v: &mut [T], e: &mut T, g: T, floor: T) -> T {
+    let med = median(v);
+    for x in v.iter_mut() {
+        *x = (*x - med).abs();
+    }
+    let mad = median(v) * lit(1.482_602_218_505_602);
+    let s2 = mad * mad * lit(mad2_consistency(v.len()));
+    *e = if e.is_finite() {
+        *e + g * (s2 - *e)
+    } else {
+        s2
+    };
+    (*e - floor).max(T::zero())
+}
+
 /// Memory of each sensor's own disagreement of window means, s: long against a fault's onset
 /// (which it must not learn) and short against the log.
 const OWN_MEMORY_S: f64 = 10.0;
