@@ -59,6 +59,20 @@ fn quick_reproduction_passes_its_checks_and_is_byte_identical_across_threads() {
     ] {
         assert!(names.contains(&want), "{want} missing: {names:?}");
     }
+    // Fig 5's two panels show the same series: each is named once, in the one key
+    let fig5 = std::fs::read_to_string(a.join("fig5_sine.svg")).unwrap();
+    for label in [
+        "true rate",
+        "N = 15",
+        "N = 20",
+        "N = 25",
+        "N = 30",
+        "N = 35",
+        "N = 40",
+    ] {
+        let named = fig5.lines().filter(|l| l.trim() == label).count();
+        assert_eq!(named, 1, "fig5_sine.svg names `{label}` {named} times");
+    }
     assert_eq!(fa.len(), fb.len());
     for (x, y) in fa.iter().zip(&fb) {
         assert!(x == y, "{} differs between 1 and 2 threads", x.0);

@@ -121,7 +121,7 @@ type TimeSeries<'a> = (String, RGBColor, u32, bool, &'a [f64]);
 /// thin and see-through so that none hides another), the others on top.
 fn time_panel<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
-    key: &DrawingArea<DB, Shift>,
+    key: Option<&DrawingArea<DB, Shift>>,
     title: &str,
     t: &[f64],
     series: &[TimeSeries<'_>],
@@ -150,6 +150,9 @@ fn time_panel<DB: DrawingBackend>(
                 .map_err(err)?;
         }
     }
+    let Some(key) = key else {
+        return Ok(());
+    };
     let entries: Vec<(String, RGBColor, bool)> = series
         .iter()
         .map(|(label, color, _, _, _)| (label.clone(), *color, false))
@@ -204,7 +207,7 @@ impl Figure for Turntable<'_> {
             };
             time_panel(
                 &plot,
-                &key,
+                Some(&key),
                 &format!(
                     "turntable at {} deg/s (sensors and fused: every {every}th sample shown)",
                     tr.rate_dps
@@ -237,7 +240,6 @@ impl Figure for Fig5<'_> {
         let h = body.dim_in_pixel().1 as i32;
         let (plots, keys) = body.split_vertically(h - key_height(tr.outputs.len() + 1));
         let (left, right) = plots.split_horizontally(760);
-        let (key_left, key_right) = keys.split_horizontally(760);
         // the truth wide and grey underneath, each horizon's output on top of it
         let mut series: Vec<TimeSeries<'_>> = vec![(
             "true rate".into(),
@@ -249,7 +251,8 @@ impl Figure for Fig5<'_> {
         for (k, (n, y)) in tr.outputs.iter().enumerate() {
             series.push((format!("N = {n}"), color(k), 2, false, y.as_slice()));
         }
-        time_panel(&left, &key_left, "two periods", &tr.t_s, &series)?;
+        // both panels show the same series: one key, under the left one
+        time_panel(&left, Some(&keys), "two periods", &tr.t_s, &series)?;
         // Zoom: from 0.05 s before the last peak of the true rate in the window to 0.2 s after it.
         let peak = tr
             .truth
@@ -266,7 +269,7 @@ impl Figure for Fig5<'_> {
             .collect();
         time_panel(
             &right,
-            &key_right,
+            None,
             "zoom on a peak: attenuation and lag",
             &tr.t_s[lo..hi],
             &zoom,
