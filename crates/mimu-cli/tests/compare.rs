@@ -2,7 +2,8 @@
 //! logs at rest, and the errors.
 mod common;
 use common::{
-    calibrate, calibrate_robot, fuse, mimu, ok, robot_data, robot_imus, simulate_paper, tmp,
+    calibrate, calibrate_robot, fuse, imu_args, mimu, ok, robot_data, robot_imus, simulate_paper,
+    tmp,
 };
 
 use std::path::{Path, PathBuf};
@@ -154,10 +155,7 @@ fn robot_logs_are_scored_while_at_rest() {
     let imus = robot_imus(&d, "talbot_ugv_run1");
     ok(&calibrate_robot(&d, &calib));
     let mut args = vec!["compare".to_string()];
-    for f in &imus {
-        args.push("--imu".into());
-        args.push(f.clone());
-    }
+    args.extend(imu_args(&imus));
     args.extend(
         [
             "--calib",

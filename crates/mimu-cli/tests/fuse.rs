@@ -240,11 +240,7 @@ fn robot_run(dir: &Path, run: &str, calib: &Path, method: &str, out_dir: &Path) 
     let imus: Vec<String> = (1..=5)
         .map(|i| dir.join(format!("{run}_imu{i}.csv")).display().to_string())
         .collect();
-    let mut args: Vec<String> = Vec::new();
-    for f in &imus {
-        args.push("--imu".into());
-        args.push(f.clone());
-    }
+    let args = common::imu_args(&imus);
     let fuse = |method: &str| -> Vec<Vec<f64>> {
         let out = out_dir.join(format!("{run}-{}.csv", method.replace(':', "")));
         let mut a: Vec<&str> = vec!["fuse"];

@@ -7,7 +7,8 @@
 //! `cargo test -p mimu-cli --release --test fuse_accel -- --nocapture` prints the figures.
 mod common;
 use common::{
-    calibrate, calibrate_robot, fuse, mimu, ok, robot_data, robot_imus, simulate_paper, stderr, tmp,
+    calibrate, calibrate_robot, fuse, imu_args, mimu, ok, robot_data, robot_imus, simulate_paper,
+    stderr, tmp,
 };
 
 use std::path::Path;
@@ -30,16 +31,13 @@ fn read_csv(path: &Path) -> (Vec<String>, String, Vec<Vec<f64>>) {
     (comments, header, rows)
 }
 
-fn imu_args(run: &str) -> Vec<String> {
-    robot_imus(&robot_data(), run)
-        .into_iter()
-        .flat_map(|f| ["--imu".to_string(), f])
-        .collect()
+fn run_imu_args(run: &str) -> Vec<String> {
+    imu_args(&robot_imus(&robot_data(), run))
 }
 
 fn run_fuse(run: &str, calib: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
     let mut a = vec!["fuse".to_string()];
-    a.extend(imu_args(run));
+    a.extend(run_imu_args(run));
     a.extend(
         [
             "--calib",
@@ -87,7 +85,7 @@ fn calibrate_keeps_the_chain_positions_and_the_accelerometer_noise() {
     // the chain's noise density with --kalibr-noise
     let chain_calib = dir.join("chain.toml");
     let mut a = vec!["calibrate".to_string()];
-    a.extend(imu_args("talbot_ugv_run1"));
+    a.extend(run_imu_args("talbot_ugv_run1"));
     a.extend(
         [
             "--to-s",
@@ -160,7 +158,7 @@ fn compare_reports_a_smaller_spread_after_compensation_on_both_robot_runs() {
     ok(&calibrate_robot(&robot_data(), &calib));
     for run in ["talbot_ugv_run1", "csl_wlk_run1"] {
         let mut a = vec!["compare".to_string()];
-        a.extend(imu_args(run));
+        a.extend(run_imu_args(run));
         a.extend(["--calib", calib.to_str().unwrap(), "--cpu-repeats", "1"].map(String::from));
         let table = mimu(&a.iter().map(String::as_str).collect::<Vec<_>>());
         ok(&table);

@@ -22,7 +22,10 @@
 //!
 //! Run with `--nocapture` to see the measured latencies, errors and ratios.
 mod common;
-use common::{calibrate_robot_with, mimu, ok, robot_data, robot_imus, stderr, tmp};
+use common::{
+    calibrate_robot_imus, calibrate_robot_with, imu_args, mimu, ok, robot_data, robot_imus, stderr,
+    tmp,
+};
 
 use std::path::{Path, PathBuf};
 
@@ -38,10 +41,7 @@ type Exclusion = (usize, String, f64, String);
 fn fuse(imus: &[String], calib: &Path, ft: bool, out: &Path) -> (Vec<[f64; 4]>, Vec<Exclusion>) {
     let events = out.with_extension("events.csv");
     let mut a: Vec<String> = vec!["fuse".into()];
-    for f in imus {
-        a.push("--imu".into());
-        a.push(f.clone());
-    }
+    a.extend(imu_args(imus));
     a.extend(
         [
             "--calib",
@@ -318,30 +318,26 @@ fn step_at_many_onsets() {
 fn healthy_four_imu_subsets() {
     let data = robot_data();
     let dir = tmp("subsets");
-    let chain = data.join("kalibr_imu_chain_000-imu.yaml");
+    // the run's IMU files without the one at `skip`
+    let without = |run: &str, skip: usize| -> Vec<String> {
+        robot_imus(&data, run)
+            .into_iter()
+            .enumerate()
+            .filter(|&(i, _)| i != skip)
+            .map(|(_, f)| f)
+            .collect()
+    };
     for skip in 0..5 {
         let calib = dir.join(format!("without{skip}.toml"));
-        let mut a: Vec<String> = vec!["calibrate".into()];
-        for (i, f) in robot_imus(&data, RUNS[0]).into_iter().enumerate() {
-            if i != skip {
-                a.extend(["--imu".into(), f]);
-            }
-        }
-        a.extend(
-            ["--to-s", "2.0", "--kalibr-noise", "--kalibr-chain"]
-                .map(String::from)
-                .into_iter()
-                .chain([chain.display().to_string(), "-o".into()])
-                .chain([calib.display().to_string()]),
-        );
-        ok(&mimu(&a.iter().map(String::as_str).collect::<Vec<_>>()));
+        let four = without(RUNS[0], skip);
+        ok(&calibrate_robot_imus(
+            &data,
+            &four,
+            &calib,
+            &["--kalibr-noise"],
+        ));
         for run in RUNS {
-            let imus: Vec<String> = robot_imus(&data, run)
-                .into_iter()
-                .enumerate()
-                .filter(|&(i, _)| i != skip)
-                .map(|(_, f)| f)
-                .collect();
+            let imus = without(run, skip);
             let (_, excl) = fuse(&imus, &calib, true, &dir.join("fused.csv"));
             println!("{run} without imu{}: {} exclusions", skip + 1, excl.len());
             assert!(excl.is_empty(), "{run} without imu{}: {excl:?}", skip + 1);

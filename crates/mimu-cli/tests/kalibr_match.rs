@@ -3,7 +3,7 @@
 //! camera's IMU) are an error naming them, and work with `--kalibr-map`, giving the rotations
 //! of the per-file run.
 mod common;
-use common::{calibrate_robot, mimu, ok, robot_data, robot_imus, stderr, tmp};
+use common::{calibrate_robot, imu_args, mimu, ok, robot_data, robot_imus, stderr, tmp};
 
 use mimu_io::Calibration;
 
@@ -15,9 +15,7 @@ fn an_array_csv_needs_a_kalibr_map_and_then_gets_the_per_file_rotations() {
     ok(&calibrate_robot(&data, &per_file));
     let arr = d.join("arr.csv");
     let mut args = vec!["convert".to_string()];
-    for f in robot_imus(&data, "talbot_ugv_run1") {
-        args.extend(["--imu".to_string(), f]);
-    }
+    args.extend(imu_args(&robot_imus(&data, "talbot_ugv_run1")));
     args.extend(["-o".to_string(), arr.display().to_string()]);
     ok(&mimu(&args.iter().map(String::as_str).collect::<Vec<_>>()));
     let chain = data.join("kalibr_imu_chain_000-imu.yaml");

@@ -76,9 +76,7 @@ fn the_legend_names_the_imus_by_their_files() {
     let imus = common::robot_imus(&data, "talbot_ugv_run1");
     let svg = dir.join("t.svg");
     let mut args = vec!["plot".to_string()];
-    for f in &imus {
-        args.extend(["--imu".to_string(), f.clone()]);
-    }
+    args.extend(common::imu_args(&imus));
     args.extend(["-o".into(), svg.display().to_string()]);
     ok(&mimu(&args.iter().map(String::as_str).collect::<Vec<_>>()));
     let s = std::fs::read_to_string(&svg).unwrap();

@@ -123,17 +123,28 @@ pub fn calibrate_robot(data: &Path, calib: &Path) -> Output {
     calibrate_robot_with(data, calib, &[])
 }
 
+/// `--imu FILE` for each of `files`, in order.
+pub fn imu_args(files: &[String]) -> Vec<String> {
+    files
+        .iter()
+        .flat_map(|f| ["--imu".to_string(), f.clone()])
+        .collect()
+}
+
 /// [`calibrate_robot`] with `extra` arguments (e.g. `--kalibr-noise`).
 pub fn calibrate_robot_with(data: &Path, calib: &Path, extra: &[&str]) -> Output {
+    calibrate_robot_imus(data, &robot_imus(data, "talbot_ugv_run1"), calib, extra)
+}
+
+/// [`calibrate_robot_with`] of the IMU files `imus` of `talbot_ugv_run1` only (a subset of
+/// the array).
+pub fn calibrate_robot_imus(data: &Path, imus: &[String], calib: &Path, extra: &[&str]) -> Output {
     let chain = data
         .join("kalibr_imu_chain_000-imu.yaml")
         .display()
         .to_string();
     let mut args = vec!["calibrate".to_string()];
-    for f in robot_imus(data, "talbot_ugv_run1") {
-        args.push("--imu".into());
-        args.push(f);
-    }
+    args.extend(imu_args(imus));
     args.extend(
         [
             "--to-s",
