@@ -6,9 +6,9 @@
 //!
 //! A line that is anything else is declined, and the full rules ([`RowRules::split`],
 //! [`RowRules::time`], [`RowRules::number`]) read it and give its error. Where both read a line,
-//! they give the same stamp and values to the bit: a value is Clinger's exact quotient, divided
-//! once and correctly rounded, which is what `fast-float2` gives too (tested line by line on
-//! generated text in `block.rs`).
+//! they give the same stamp and values to the bit: a value is Clinger's exact product or
+//! quotient, one correctly rounded operation, which is what `fast-float2` gives too (tested
+//! line by line on generated text in `block.rs`).
 use super::dialect::Separator;
 use super::number::{Scanned, scan};
 use super::reader::TimeSource;
@@ -108,8 +108,7 @@ impl FastRows {
                     t_ns = Some(stamp_ns(&s, self.time_unit)?);
                 }
                 if slot != SKIP {
-                    let (n, d) = s.exact_quotient()?;
-                    values[slot].push(n / d);
+                    values[slot].push(s.exact_f64()?);
                 }
                 at += s.len;
             } else {

@@ -179,12 +179,10 @@ pub(crate) fn scan(bytes: &[u8]) -> Option<Scanned> {
 }
 
 impl Scanned {
-    /// The value by Clinger's fast path as a quotient `n / d` of exact operands, whose one
-    /// correctly rounded division gives the value (`d = 1` when the power is not negative: the
-    /// product is then rounded already); `None` outside the fast path. A caller may divide
-    /// later, many at once.
+    /// The value by Clinger's fast path: `m * 10^e`, or `m / 10^-e` for a negative power, one
+    /// correctly rounded operation on exact operands; `None` outside the fast path.
     #[inline]
-    pub fn exact_quotient(&self) -> Option<(f64, f64)> {
+    pub fn exact_f64(&self) -> Option<f64> {
         if self.mantissa > MAX_EXACT {
             return None;
         }
@@ -192,16 +190,10 @@ impl Scanned {
         let m = self.mantissa as f64;
         let m = if self.negative { -m } else { m };
         if e >= 0 {
-            Some((m * *POW10.get(e as usize)?, 1.0))
+            Some(m * *POW10.get(e as usize)?)
         } else {
-            Some((m, *POW10.get((-e) as usize)?))
+            Some(m / *POW10.get((-e) as usize)?)
         }
-    }
-
-    /// The value by Clinger's fast path, `None` outside it.
-    #[inline]
-    pub fn exact_f64(&self) -> Option<f64> {
-        self.exact_quotient().map(|(n, d)| n / d)
     }
 }
 
