@@ -2,7 +2,8 @@
 //!
 //! Grid: `t_k = t_0 + k / rate_hz`, with `t_0` the latest first stamp of all streams; it ends where
 //! the first stream ends, unless another stream goes on for more than 1 s after that: then the
-//! stream that ended stopped early (a dead sensor) and is invalid at every later grid point. At each `t_k`, IMU `i` is linearly interpolated between its two samples
+//! stream that ended stopped early (a dead sensor) and is invalid at every later grid point. At
+//! each `t_k`, IMU `i` is linearly interpolated between its two samples
 //! around `t_k` if they are at most `max_gap_s` apart (`resampled`); a sample exactly on `t_k` is
 //! taken as it is (`exact`); otherwise the IMU is marked invalid at `t_k` (`invalid`), never
 //! invented. Input samples that never bracket a grid point are counted as `dropped`.
@@ -294,9 +295,7 @@ impl GridReader {
         }
         for i in 0..n {
             if self.lanes[i].dead {
-                frame.valid[i] = false;
-                frame.gyro[i] = [0.0; 3];
-                self.stats.invalid += 1;
+                self.invalid(frame, i);
                 continue;
             }
             let lane = &mut self.lanes[i];
@@ -362,9 +361,7 @@ impl GridReader {
                     return Ok(false);
                 }
                 self.lanes[i].dead = true;
-                frame.valid[i] = false;
-                frame.gyro[i] = [0.0; 3];
-                self.stats.invalid += 1;
+                self.invalid(frame, i);
                 continue;
             };
             let gap = next.t_ns as f64 - prev.t_ns as f64;
@@ -384,15 +381,20 @@ impl GridReader {
                 }
                 self.stats.resampled += 1;
             } else {
-                frame.valid[i] = false;
-                frame.gyro[i] = [0.0; 3];
-                self.stats.invalid += 1;
+                self.invalid(frame, i);
             }
         }
         frame.t_ns = t_ns;
         self.k += 1;
         self.stats.frames += 1;
         Ok(true)
+    }
+
+    /// IMU `i` has no reading at this grid point: invalid, its rate zeroed, counted.
+    fn invalid(&mut self, frame: &mut Frame, i: usize) {
+        frame.valid[i] = false;
+        frame.gyro[i] = [0.0; 3];
+        self.stats.invalid += 1;
     }
 }
 
