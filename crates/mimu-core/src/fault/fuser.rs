@@ -418,7 +418,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             filled: 0,
             since_refresh: 0,
             sample: 0,
-            // either window may alarm: half the probability each (Bonferroni)
+            // any of the mean windows may alarm: p / MEAN_WINDOWS each (Bonferroni)
             thr_mean: lit(chi2_upper_quantile(1, p / MEAN_WINDOWS as f64)),
             lo_mean: lit(chi2_upper_quantile(1, pl)),
             thr_var,
@@ -646,16 +646,9 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             if ok && y == c.last_y {
                 c.run = c.run.saturating_add(1);
                 if z.is_finite() {
-                    c.run_lo = if c.run_lo.is_finite() {
-                        c.run_lo.min(z)
-                    } else {
-                        z
-                    };
-                    c.run_hi = if c.run_hi.is_finite() {
-                        c.run_hi.max(z)
-                    } else {
-                        z
-                    };
+                    // min and max take the other operand where one is NaN (no range yet)
+                    c.run_lo = c.run_lo.min(z);
+                    c.run_hi = c.run_hi.max(z);
                 }
             } else {
                 c.run = 0;
@@ -1238,23 +1231,6 @@ const COMMON_GAIN: f64 = 0.125;
 /// mean variance: on white noise it stays below (its relative std is about 0.4), so sensors that
 /// agree as calibrated keep their calibrated tolerance.
 const COMMON_FLOOR: f64 = 2.0;
-/// One step of a smoothed robust spread: `e <- e + g (s2 - e)` (the first value taken as it
-/// is) with `s2 = (1.4826 MAD)^2 c_m` of the m values `v` (reordered); returns `e - floor`,
-/// never below 0.
-fn smoothed_spread<T: Real>(v: &mut [T], e: &mut T, g: T, floor: T) -> T {
-    let med = median(v);
-    for x in v.iter_mut() {
-        *x = (*x - med).abs();
-    }
-    let mad = median(v) * lit(1.482_602_218_505_602);
-    let s2 = mad * mad * lit(mad2_consistency(v.len()));
-    *e = if e.is_finite() {
-        *e + g * (s2 - *e)
-    } else {
-        s2
-    };
-    (*e - floor).max(T::zero())
-}
 
 /// Memory of each sensor's own disagreement of window means, s: long against a fault's onset
 /// (which it must not learn) and short against the log.
@@ -1306,6 +1282,24 @@ fn median<T: Real>(v: &mut [T]) -> T {
     } else {
         (v[m / 2 - 1] + v[m / 2]) / (T::one() + T::one())
     }
+}
+
+/// One step of a smoothed robust spread: `e <- e + g (s2 - e)` (the first value taken as it
+/// is) with `s2 = (1.4826 MAD)^2 c_m` of the m values `v` (reordered); returns `e - floor`,
+/// never below 0.
+fn smoothed_spread<T: Real>(v: &mut [T], e: &mut T, g: T, floor: T) -> T {
+    let med = median(v);
+    for x in v.iter_mut() {
+        *x = (*x - med).abs();
+    }
+    let mad = median(v) * lit(1.482_602_218_505_602);
+    let s2 = mad * mad * lit(mad2_consistency(v.len()));
+    *e = if e.is_finite() {
+        *e + g * (s2 - *e)
+    } else {
+        s2
+    };
+    (*e - floor).max(T::zero())
 }
 
 /// Whether `kind` is a raw fault (dead, saturation, stuck), found without comparison.
