@@ -95,8 +95,8 @@ pub struct PipelineConfig {
     /// calibration's rate.
     pub log_rate_hz: Option<f64>,
     /// The time-alignment error of the readings \[s\] for the fault detector
-    /// ([`mimu_core::fault::FaultConfig::stamp_error_s`]): 0 when the IMUs share stamps, half
-    /// the grid period when their readings were interpolated onto a common grid.
+    /// ([`mimu_core::fault::FaultConfig::stamp_error_s`]): 0 when the IMUs share stamps; `mimu
+    /// fuse` gives 0.6 grid periods when their readings were interpolated onto a common grid.
     pub stamp_error_s: f64,
 }
 

@@ -234,8 +234,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         kalman: args.kalman.tuning(),
         fault_tolerant: args.fault_tolerant,
         log_rate_hz: rate.map(|r| r.hz()),
-        // readings interpolated from unaligned stamps: up to half a grid period apart, and the
-        // interpolation error under vibration (0.6 periods: measured on the robot logs)
+        // readings interpolated onto a common grid from unaligned stamps (STAMP_ERROR_PERIODS)
         stamp_error_s: if meta
             .time_note
             .as_deref()
