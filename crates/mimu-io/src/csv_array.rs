@@ -358,6 +358,7 @@ impl ArrayCsvReader {
                 vec![file_name.clone()]
             },
             time_note: Some(time_note),
+            interpolated: false,
             notes,
         };
         // the blocks parse only the cells this reader takes

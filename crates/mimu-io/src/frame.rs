@@ -161,6 +161,9 @@ pub struct LogMeta {
     pub imu_names: Vec<String>,
     /// How the time of a frame is read (column, unit and why), for `mimu info`.
     pub time_note: Option<String>,
+    /// The readings were interpolated onto a common grid from unaligned stamps
+    /// ([`crate::grid::GridReader`]): the IMUs' samples of a frame are not taken together.
+    pub interpolated: bool,
     /// What the reader assumed or decided that the user should know (an assumed unit, ...).
     pub notes: Vec<String>,
 }

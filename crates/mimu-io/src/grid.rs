@@ -77,10 +77,6 @@ impl Lane {
     }
 }
 
-/// How [`GridReader`]'s time note ([`LogMeta::time_note`]) begins: the readings were
-/// interpolated onto the grid from unaligned stamps.
-pub const GRID_NOTE_PREFIX: &str = "the IMUs do not share stamps";
-
 /// A [`FrameReader`] over several per-IMU streams put on a common grid.
 pub struct GridReader {
     lanes: Vec<Lane>,
@@ -164,9 +160,10 @@ impl GridReader {
             nominal_rate_hz: Some(rate_hz),
             imu_names: lanes.iter().map(|l| l.stream.name().to_string()).collect(),
             time_note: Some(format!(
-                "{GRID_NOTE_PREFIX}: put on a common grid at {rate_hz:.6} Hz from the latest first stamp (interpolated within {:.3} ms, invalid beyond)",
+                "the IMUs do not share stamps: put on a common grid at {rate_hz:.6} Hz from the latest first stamp (interpolated within {:.3} ms, invalid beyond)",
                 max_gap_ns * 1e-6
             )),
+            interpolated: true,
             notes: Vec::new(),
         };
         Ok(GridReader {

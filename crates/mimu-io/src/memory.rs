@@ -105,6 +105,7 @@ impl<'a> MemoryLog<'a> {
                     Some(_) => "time stamps given with the arrays".to_string(),
                     None => format!("frame k at k / {rate_hz} Hz"),
                 }),
+                interpolated: false,
                 notes: Vec::new(),
             },
             gyro,

@@ -146,6 +146,7 @@ impl MergeReader {
                     "the IMUs share stamps (within {:.3} ms): frames taken as they are, no grid",
                     tol_ns as f64 * 1e-6
                 )),
+                interpolated: false,
                 notes: Vec::new(),
             },
             lanes,

@@ -88,6 +88,7 @@ impl MimuLogReader {
             nominal_rate_hz: Some(header.sample_rate_hz()),
             imu_names: (0..n).map(|i| format!("imu{i}")).collect(),
             time_note: None,
+            interpolated: false,
             notes: Vec::new(),
         };
         Ok(MimuLogReader {

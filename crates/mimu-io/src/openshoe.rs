@@ -186,6 +186,7 @@ impl OpenShoeReader {
                 nominal_rate_hz: None,
                 imu_names: Vec::new(),
                 time_note: None,
+                interpolated: false,
                 notes: Vec::new(),
             },
             raw: [[0; 6]; MAX_IMUS],

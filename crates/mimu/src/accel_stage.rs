@@ -502,6 +502,7 @@ mod tests {
             nominal_rate_hz: Some(100.0),
             imu_names: (0..n).map(|i| format!("imu{i}")).collect(),
             time_note: None,
+            interpolated: false,
             notes: Vec::new(),
         }
     }

@@ -92,6 +92,7 @@ fn run(seed: u64, duration_s: f64) -> Run {
         nominal_rate_hz: Some(RATE_HZ),
         imu_names: (0..4).map(|i| format!("imu{i}")).collect(),
         time_note: None,
+        interpolated: false,
         notes: Vec::new(),
     };
     let stage = |compensate| {

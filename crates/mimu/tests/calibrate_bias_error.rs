@@ -28,6 +28,7 @@ impl Memory {
                 nominal_rate_hz: Some(RATE_HZ),
                 imu_names: vec!["imu0".into()],
                 time_note: None,
+                interpolated: false,
                 notes: Vec::new(),
             },
             rates,

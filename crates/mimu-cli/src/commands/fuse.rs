@@ -235,11 +235,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         fault_tolerant: args.fault_tolerant,
         log_rate_hz: rate.map(|r| r.hz()),
         // readings interpolated onto a common grid from unaligned stamps (STAMP_ERROR_PERIODS)
-        stamp_error_s: if meta
-            .time_note
-            .as_deref()
-            .is_some_and(|n| n.starts_with(mimu_io::grid::GRID_NOTE_PREFIX))
-        {
+        stamp_error_s: if meta.interpolated {
             STAMP_ERROR_PERIODS / rate.map_or(calib.rate_hz, |r| r.hz())
         } else {
             0.0
