@@ -18,6 +18,8 @@
 //!   from 5 to 65 s, csl every 5 s from 5 to 35 s; 60 cases): never a healthy IMU excluded,
 //!   every case within 0.6 s, at least 90 % within 0.3 s and 90 % classified `step` (measured:
 //!   see the test's output);
+//! - a slow drift (0.01 rad/s per second) is excluded before it reaches 0.02 rad/s, on both
+//!   runs (the learnt own disagreement must not follow it);
 //! - every 4-IMU subset of both healthy runs (10 more arrays) logs no exclusion either.
 //!
 //! Run with `--nocapture` to see the measured latencies, errors and ratios.
@@ -95,6 +97,8 @@ enum Fault {
     Stops,
     /// Every gyro reading is 0.
     ReadsZero,
+    /// A drift on this axis of the IMU's own frame growing by this many rad/s per second.
+    Drift(usize, f64),
 }
 
 /// imu3's file with `fault` applied from `onset_s` after `t0_s` (the first fused stamp).
@@ -105,7 +109,8 @@ fn inject(src: &str, dir: &Path, fault: Fault, t0_s: f64, onset_s: f64) -> PathB
     let mut held: Option<[f64; 3]> = None;
     for (n, line) in text.lines().enumerate() {
         let mut c: Vec<String> = line.split(',').map(String::from).collect();
-        if n > 0 && c[0].parse::<i64>().unwrap() as f64 * 1e-9 >= t0_s + onset_s {
+        let t_s = c[0].parse::<i64>().unwrap_or(0) as f64 * 1e-9;
+        if n > 0 && t_s >= t0_s + onset_s {
             let g = [1, 2, 3].map(|i| c[i].parse::<f64>().unwrap());
             let y = match fault {
                 Fault::Stops => break,
@@ -117,6 +122,11 @@ fn inject(src: &str, dir: &Path, fault: Fault, t0_s: f64, onset_s: f64) -> PathB
                 }
                 Fault::Burst => g.map(|v| v + 0.3 * noise()),
                 Fault::ReadsZero => [0.0; 3],
+                Fault::Drift(axis, slope) => {
+                    let mut y = g;
+                    y[axis] += slope * (t_s - t0_s - onset_s);
+                    y
+                }
             };
             held = Some(y);
             for i in 0..3 {
@@ -310,6 +320,47 @@ fn step_at_many_onsets() {
         steps * 100 >= 90 * latencies.len(),
         "{steps} of 60 classified step"
     );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// A slow drift, 0.01 rad/s per second on imu3's x axis (talbot from 20 s, csl from 10 s), is
+/// excluded before it reaches 0.02 rad/s, and no healthy IMU is: the sensor's learnt own
+/// disagreement must not follow a fault that builds up below the threshold.
+#[test]
+fn slow_drift_is_not_learnt() {
+    const SLOPE: f64 = 0.01;
+    let data = robot_data();
+    let dir = tmp("drift");
+    let calib = dir.join("robot.toml");
+    ok(&calibrate_robot_with(&data, &calib, &["--kalibr-noise"]));
+    for (run, onset_s) in [(RUNS[0], 20.0), (RUNS[1], 10.0)] {
+        let imus = robot_imus(&data, run);
+        let (healthy, _) = fuse(&imus, &calib, true, &dir.join("healthy.csv"));
+        let bad = inject(
+            &imus[FAULTY],
+            &dir,
+            Fault::Drift(0, SLOPE),
+            healthy[0][0],
+            onset_s,
+        );
+        let mut faulty = imus.clone();
+        faulty[FAULTY] = bad.display().to_string();
+        let (_, excl) = fuse(&faulty, &calib, true, &dir.join("drift.csv"));
+        assert!(
+            excl.iter().all(|e| e.0 == FAULTY),
+            "{run} drift: a healthy IMU excluded: {excl:?}"
+        );
+        let first = excl.iter().map(|e| e.2).fold(f64::INFINITY, f64::min);
+        let offset = SLOPE * (first - onset_s);
+        println!(
+            "{run} drift of {SLOPE} rad/s per s from {onset_s} s: imu3 excluded after {:.2} s, at {offset:.4} rad/s",
+            first - onset_s
+        );
+        assert!(
+            first >= onset_s && offset <= 0.02,
+            "{run} drift: excluded at {first} s ({offset} rad/s)"
+        );
+    }
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -295,13 +295,15 @@ impl<T: Real> MeanWindow<T> {
         }
     }
 
-    /// Learns the own disagreement from this window's mean, counted at most as a value at
-    /// `cap` times its variance (so that a fault building up below the threshold is not
-    /// learnt), with gain `g`.
-    fn learn(&mut self, e_w: T, cap: T, g: T) {
+    /// Learns the own disagreement from this window's mean with gain `g`: the excess
+    /// `m^2 - 1 / sum q'^2`, each value counted at most as one at `cap` times the window's
+    /// variance without the margin and the common term, `1 / sum q'^2 + own`. So `own` grows
+    /// by at most the factor `1 + g (cap - 1)` per frame (plus `g (cap - 1) / sum q'^2`),
+    /// whatever the margin: a fault that builds up below the threshold is learnt no faster.
+    fn learn(&mut self, cap: T, g: T) {
         let m = self.mean();
         let se2 = self.sq.recip();
-        let own = ((m * m).min(cap * self.variance(e_w)) - se2).max(T::zero());
+        let own = ((m * m).min(cap * (se2 + self.own)) - se2).max(T::zero());
         if own.is_finite() {
             self.own = self.own + g * (own - self.own);
         }
@@ -847,10 +849,11 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                     }
                 } else {
                     // winsorised: a window mean counts at most as a value at the readmission
-                    // quantile, so a fault building up below the threshold is not learnt
+                    // quantile of its variance without the margin, so that a fault building
+                    // up below the threshold is learnt slowly (MeanWindow::learn)
                     let (g, lo) = (self.own_gain, self.lo_mean);
-                    for (w, &e) in self.ch[i][a].mw.iter_mut().zip(&e_w) {
-                        w.learn(e, lo, g);
+                    for w in &mut self.ch[i][a].mw {
+                        w.learn(lo, g);
                     }
                 }
             }
@@ -1236,11 +1239,14 @@ const COMMON_FLOOR: f64 = 2.0;
 /// (which it must not learn) and short against the log.
 const OWN_MEMORY_S: f64 = 10.0;
 /// The mean test's margin on the disagreement of window means, `k_L` for the windows W, W/2 and
-/// W/4: real window means are heavier-tailed than normal. For W and W/2 the smallest pair tried
-/// (2/6, 2/10, 3/10, 4/8, 4/12) at which both healthy robot runs and their ten 4-IMU subsets log
-/// no exclusion; for W/4, with those, 6 gives exclusions on the healthy runs and 7.5 does not:
-/// 9 keeps a fifth above it (12 and 36 were slower on steps).
-const WINDOW_MARGIN: [f64; MEAN_WINDOWS] = [4.0, 12.0, 9.0];
+/// W/4: real window means are heavier-tailed than normal. Measured on the robot logs (both
+/// healthy runs, their ten 4-IMU subsets, and the 60 step onsets of the robot tests, where no
+/// healthy IMU may be excluded): W needs 6 (5 excludes a healthy IMU at 31.9 s in a subset),
+/// W/2 18 (16 excludes one in a step case), W/4 14 (13 excludes one at 31.6 s in a subset);
+/// 16 keeps W/4 a seventh above that. Larger margins cost more than step latency: at 7/21/16
+/// a drift of 0.01 rad/s per s on the driving run is learnt as the sensor's own disagreement
+/// until it reaches 0.10 rad/s, against 0.013 rad/s here.
+const WINDOW_MARGIN: [f64; MEAN_WINDOWS] = [6.0, 18.0, 16.0];
 /// Gain of the exponential smoothing of the squared spread of window means per frame.
 const WINDOW_GAIN: f64 = 0.125;
 

@@ -103,16 +103,24 @@
 //!   included sensors' window means (`(1.4826 MAD)^2 c_m`, at least 3 sensors), smoothed with
 //!   gain 1/8 per frame, minus twice their mean `1 / sum q'^2` (never below 0);
 //! - O_i,L, the sensor's own disagreement of window means: `m_i,L^2 - 1 / sum q'^2` smoothed
-//!   over 10 s while the sensor does not alarm, each value winsorised at the readmission
-//!   quantile of the current variance, so that a fault building up below the threshold is not
-//!   learnt (its growth is at most a few percent per second);
-//! - k_L, the margin for window means heavier-tailed than normal: 4 for W, 12 for W/2 and 9
-//!   for W/4. For W and W/2 the smallest pair of those tried (2/6, 2/10, 3/10, 4/8, 4/12) at
-//!   which both healthy robot runs and all ten of their 4-IMU subsets log no exclusion (the
-//!   driving run's mounts flex: imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at 51 s);
-//!   for W/4, 6 gives exclusions there and 7.5 does not, 9 keeps a fifth above that. At the
-//!   robot logs' 100 Hz, W/4 is 0.16 s: it takes a 0.05 rad/s step within 0.3 s where the longer
-//!   windows, held back by the disagreement in motion, need up to 0.5 s.
+//!   over 10 s (gain g = 1 / (10 s rate)) while the sensor does not alarm, each value
+//!   winsorised at the readmission quantile c (chi2(1) at [`FaultConfig::readmit_probability`],
+//!   6.63) of the window's variance *without* the margin, `1 / sum q'^2 + O_i,L`. O_i,L thus
+//!   grows by at most the factor `1 + g (c - 1)` per frame, 76 % per second, so that a fault
+//!   building up below the threshold is learnt slowly. (Winsorising at c times the margined
+//!   variance, as before, let O_i grow by 6 % per frame: a drift of 0.01 rad/s per s on the
+//!   driving run was learnt until it reached 0.10 rad/s; now it is excluded at 0.013 rad/s.)
+//! - k_L, the margin for window means heavier-tailed than normal: 6 for W, 18 for W/2 and 16
+//!   for W/4, the smallest values at which both healthy robot runs, all ten of their 4-IMU
+//!   subsets and the 60 step cases of the robot tests exclude no healthy IMU (5, 16 and 13
+//!   do: the driving run's mounts flex, imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at
+//!   31.5 and 51 s), W/4 with a seventh more. At the robot logs' 100 Hz, W/4 is 0.16 s.
+//!
+//! The healthy window means bound what any threshold can do on these logs: on the driving
+//! run the leave-one-out residual of a healthy IMU, integrated over a window, reaches 9-11
+//! mrad whatever the window (4 to 128 samples: a bounded relative angle, mounts that flex and
+//! come back), so a 0.05 rad/s step is told from them only after about 0.2 s. Measured over 60
+//! step onsets: 56 excluded within 0.3 s, the slowest after 0.47 s.
 //!
 //! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
 //! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]; each
