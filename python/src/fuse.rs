@@ -41,6 +41,7 @@ fn config(
         fault_tolerant,
         log_rate_hz,
         stamp_error_s: 0.0,
+        fault_margins: mimu_core::fault::MEAN_MARGINS,
     })
 }
 

@@ -139,3 +139,63 @@ fn events_need_the_flag_and_mean_is_refused() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--fault-tolerant needs"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// `--fault-margins`: three finite margins >= 0, only with `--fault-tolerant`; the help names
+/// the built-in ones, and a set given explicitly equal to them gives the same output.
+#[test]
+fn fault_margins_are_checked_and_the_default_is_the_library_s() {
+    let dir = tmp("margins");
+    let (log, calib) = (dir.join("array.csv"), dir.join("calib.toml"));
+    write_inputs(&log, &calib);
+    let out = dir.join("o.csv");
+    let out_s = out.to_str().unwrap();
+    for (bad, says) in [
+        ("1,2", "three margins"),
+        ("1,x,2", "'x' is not a number"),
+        ("1,-2,3", "at least 0"),
+        ("1,inf,3", "finite"),
+    ] {
+        let o = fuse(
+            &log,
+            &calib,
+            &["--fault-tolerant", "--fault-margins", bad, "-o", out_s],
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && err.contains(says), "{bad}: {err}");
+    }
+    let o = fuse(&log, &calib, &["--fault-margins", "6,18,16", "-o", out_s]);
+    assert!(
+        !o.status.success(),
+        "--fault-margins without --fault-tolerant"
+    );
+    let built_in = mimu_core::fault::MEAN_MARGINS
+        .map(|k| k.to_string())
+        .join(",");
+    let help = common::mimu(&["fuse", "--help"]);
+    assert!(
+        String::from_utf8_lossy(&help.stdout).contains(&format!("default {built_in},")),
+        "the help names {built_in}"
+    );
+    let default_out = dir.join("default.csv");
+    common::ok(&fuse(
+        &log,
+        &calib,
+        &["--fault-tolerant", "-o", default_out.to_str().unwrap()],
+    ));
+    common::ok(&fuse(
+        &log,
+        &calib,
+        &[
+            "--fault-tolerant",
+            "--fault-margins",
+            &built_in,
+            "-o",
+            out_s,
+        ],
+    ));
+    assert_eq!(
+        std::fs::read_to_string(&default_out).unwrap(),
+        std::fs::read_to_string(&out).unwrap()
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

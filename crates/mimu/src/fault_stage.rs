@@ -56,8 +56,9 @@ pub struct FaultSummary {
 
 impl FaultStage {
     /// The stage for `sensors` (bias, rotation, R_i in the log's unit) at `rate_hz`, with the
-    /// readings' time-alignment error `stamp_error_s` (see [`FaultConfig::stamp_error_s`]).
-    /// `method` must be `mmse-ufir` or `mmse`.
+    /// readings' time-alignment error `stamp_error_s` (see [`FaultConfig::stamp_error_s`]) and
+    /// the mean test's `margins` ([`FaultConfig::mean_margins`]). `method` must be `mmse-ufir`
+    /// or `mmse`.
     pub fn new(
         method: Method,
         filter: PolyConfig,
@@ -65,6 +66,7 @@ impl FaultStage {
         rate_hz: f64,
         unit: GyroUnit,
         stamp_error_s: f64,
+        margins: [f64; 3],
     ) -> Result<Self> {
         let filters = match method {
             Method::MmseUfir => {
@@ -82,6 +84,7 @@ impl FaultStage {
         let mut cfg = FaultConfig::new(rate_hz);
         cfg.saturation_dps *= GyroUnit::DegPerS.factor_to(unit);
         cfg.stamp_error_s = stamp_error_s;
+        cfg.mean_margins = margins;
         let var: Vec<[f64; 3]> = sensors.iter().map(|s| s.variance_dps2).collect();
         let fuser = Box::new(
             FaultTolerantFuser::new(&var, cfg)

@@ -20,6 +20,7 @@
 //!     fault_tolerant: false,
 //!     log_rate_hz: Some(200.0),
 //!     stamp_error_s: 0.0,
+//!     fault_margins: mimu_core::fault::MEAN_MARGINS,
 //! };
 //! let mut p = Pipeline::new(&calib, 2, GyroUnit::DegPerS, &config).unwrap();
 //! let mut frame = Frame { t_ns: 0, gyro: vec![[10.5, 1.0, 2.0]; 2], accel: vec![], valid: vec![true; 2] };
@@ -98,6 +99,10 @@ pub struct PipelineConfig {
     /// ([`mimu_core::fault::FaultConfig::stamp_error_s`]): 0 when the IMUs share stamps; `mimu
     /// fuse` gives 0.6 grid periods when their readings were interpolated onto a common grid.
     pub stamp_error_s: f64,
+    /// The fault detector's mean-test margins for the windows W, W/2 and W/4
+    /// ([`mimu_core::fault::FaultConfig::mean_margins`]; default
+    /// [`mimu_core::fault::MEAN_MARGINS`]).
+    pub fault_margins: [f64; 3],
 }
 
 /// The pipeline's output over a whole log ([`Pipeline::run`]).
@@ -187,6 +192,7 @@ impl Pipeline {
                 calib.rate_hz,
                 unit,
                 config.stamp_error_s,
+                config.fault_margins,
             )?),
             false => None,
         };
@@ -353,6 +359,7 @@ mod tests {
             fault_tolerant: false,
             log_rate_hz: None,
             stamp_error_s: 0.0,
+            fault_margins: mimu_core::fault::MEAN_MARGINS,
         }
     }
 

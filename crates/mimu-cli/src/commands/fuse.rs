@@ -144,6 +144,32 @@ pub struct Args {
     /// With --fault-tolerant: CSV of the events `sample,t_s,imu,axis,action,kind,variance`.
     #[arg(long, requires = "fault_tolerant")]
     pub events: Option<PathBuf>,
+    /// With --fault-tolerant: the mean test's margins on the disagreement of window means for
+    /// the windows W, W/2 and W/4 (default 6,18,16, measured on the 5-IMU robot logs; larger:
+    /// fewer false exclusions on an array that disagrees more in motion, slower detection of
+    /// steps and drifts). `bench/fault/margins.py` measures a set on the robot logs.
+    #[arg(long, requires = "fault_tolerant", value_name = "W,W2,W4", value_parser = parse_margins)]
+    pub fault_margins: Option<Margins>,
+}
+
+/// The three mean-test margins of `--fault-margins`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Margins(pub [f64; 3]);
+
+fn parse_margins(s: &str) -> Result<Margins, String> {
+    let v: Vec<f64> = s
+        .split(',')
+        .map(|x| {
+            x.trim()
+                .parse::<f64>()
+                .map_err(|_| format!("'{x}' is not a number"))
+        })
+        .collect::<Result<_, _>>()?;
+    match v[..] {
+        [a, b, c] if v.iter().all(|k| k.is_finite() && *k >= 0.0) => Ok(Margins([a, b, c])),
+        [_, _, _] => Err("margins must be finite and at least 0".into()),
+        _ => Err(format!("three margins (W, W/2, W/4), got {}", v.len())),
+    }
 }
 
 /// The accelerometer stage, when the log has accelerometers and `--no-accel` is not given (a
@@ -240,6 +266,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         } else {
             0.0
         },
+        fault_margins: args
+            .fault_margins
+            .map_or(mimu_core::fault::MEAN_MARGINS, |m| m.0),
     };
     let mut pipeline = Pipeline::new(&calib, meta.imu_count, meta.gyro_unit, &config)
         .with_context(|| args.calib.display().to_string())?;

@@ -141,14 +141,14 @@ struct Channel<T, const W: usize> {
 }
 
 impl<T: Real, const W: usize> Channel<T, W> {
-    fn new(r_cal: T) -> Self {
+    fn new(r_cal: T, margins: [f64; MEAN_WINDOWS]) -> Self {
         Self {
             y: [T::nan(); W],
             u: [T::nan(); W],
             q: [T::nan(); W],
             qm: [T::nan(); W],
             sum_u2: T::zero(),
-            mw: WINDOW_MARGIN.map(MeanWindow::new),
+            mw: margins.map(MeanWindow::new),
             n_u: 0,
             last_y: T::nan(),
             run: 0,
@@ -255,7 +255,7 @@ struct MeanWindow<T> {
     /// The sensor's own disagreement of window means (`m^2 - 1 / sum q'^2`, winsorised,
     /// smoothed over [`OWN_MEMORY_S`] while it does not alarm).
     own: T,
-    /// The margin on the disagreement ([`WINDOW_MARGIN`]).
+    /// The margin on the disagreement ([`FaultConfig::mean_margins`]).
     margin: T,
 }
 
@@ -406,7 +406,12 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             }
         }
         let ch = core::array::from_fn(|i| {
-            core::array::from_fn(|a| Channel::new(variances.get(i).map_or(T::one(), |v| v[a])))
+            core::array::from_fn(|a| {
+                Channel::new(
+                    variances.get(i).map_or(T::one(), |v| v[a]),
+                    cfg.mean_margins,
+                )
+            })
         });
         let p = cfg.false_alarm_probability;
         let pl = cfg.readmit_probability;
@@ -1238,15 +1243,6 @@ const COMMON_FLOOR: f64 = 2.0;
 /// Memory of each sensor's own disagreement of window means, s: long against a fault's onset
 /// (which it must not learn) and short against the log.
 const OWN_MEMORY_S: f64 = 10.0;
-/// The mean test's margin on the disagreement of window means, `k_L` for the windows W, W/2 and
-/// W/4: real window means are heavier-tailed than normal. Measured on the robot logs (both
-/// healthy runs, their ten 4-IMU subsets, and the 60 step onsets of the robot tests, where no
-/// healthy IMU may be excluded): W needs 6 (5 excludes a healthy IMU at 31.9 s in a subset),
-/// W/2 18 (16 excludes one in a step case), W/4 14 (13 excludes one at 31.6 s in a subset);
-/// 16 keeps W/4 a seventh above that. Larger margins cost more than step latency: at 7/21/16
-/// a drift of 0.01 rad/s per s on the driving run is learnt as the sensor's own disagreement
-/// until it reaches 0.10 rad/s, against 0.013 rad/s here.
-const WINDOW_MARGIN: [f64; MEAN_WINDOWS] = [6.0, 18.0, 16.0];
 /// Gain of the exponential smoothing of the squared spread of window means per frame.
 const WINDOW_GAIN: f64 = 0.125;
 

@@ -32,11 +32,13 @@
 //!
 //!    (`sigma_theta` = [`FaultConfig::relative_prior`], `lambda = 1 - 1/(T rate)` with T =
 //!    [`FaultConfig::relative_memory_s`]; v from the mean test's variances V' below, without the
-//!    zero-mean stamp term, so the model follows a sensor's scale error within seconds; a variance above the prior's is scaled back, row and
-//!    column, which keeps P positive definite and stops wind-up without excitation). Only the consensus axes above 10 residual standard deviations enter
-//!    phi (the others are set to 0): noise in a regressor would bias its coefficient toward -1
-//!    (errors in variables; under 1 % at that level). The model learns only in frames where no included sensor alarms and
-//!    no residual exceeds 5 sigma, so a fault cannot teach the detector to accept it. The tests
+//!    zero-mean stamp term, so the model follows a sensor's scale error within seconds; a
+//!    variance above the prior's is scaled back, row and column, which keeps P positive
+//!    definite and stops wind-up without excitation). Only the consensus axes above 10
+//!    residual standard deviations enter phi (the others are set to 0): noise in a regressor
+//!    would bias its coefficient toward -1 (errors in variables; under 1 % at that level). The
+//!    model learns only in frames where no included sensor alarms and no residual exceeds 5
+//!    sigma, so a fault cannot teach the detector to accept it. The tests
 //!    and the fusion use the corrected readings `y^_i = y_i - Theta_i z~_-i`; since the
 //!    relative coefficients of the sensors sum to about zero, the fused rate is about that of
 //!    the raw readings.
@@ -110,11 +112,13 @@
 //!   building up below the threshold is learnt slowly. (Winsorising at c times the margined
 //!   variance, as before, let O_i grow by 6 % per frame: a drift of 0.01 rad/s per s on the
 //!   driving run was learnt until it reached 0.10 rad/s; now it is excluded at 0.013 rad/s.)
-//! - k_L, the margin for window means heavier-tailed than normal: 6 for W, 18 for W/2 and 16
-//!   for W/4, the smallest values at which both healthy robot runs, all ten of their 4-IMU
-//!   subsets and the 60 step cases of the robot tests exclude no healthy IMU (5, 16 and 13
-//!   do: the driving run's mounts flex, imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at
-//!   31.5 and 51 s), W/4 with a seventh more. At the robot logs' 100 Hz, W/4 is 0.16 s.
+//! - k_L, the margin for window means heavier-tailed than normal
+//!   ([`FaultConfig::mean_margins`]): by default 6 for W, 18 for W/2 and 16 for W/4, the
+//!   smallest values at which both healthy robot runs, all ten of their 4-IMU subsets and the
+//!   60 step cases of the robot tests exclude no healthy IMU (5, 16 and 13 do: the driving
+//!   run's mounts flex, imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at 31.5 and 51 s),
+//!   W/4 with a seventh more (`bench/fault/margins.py` measures any set). At the robot logs'
+//!   100 Hz, W/4 is 0.16 s.
 //!
 //! The healthy window means bound what any threshold can do on these logs: on the driving
 //! run the leave-one-out residual of a healthy IMU, integrated over a window, reaches 9-11
@@ -152,8 +156,8 @@
 //!   masked at once;
 //! - *stuck*: [`FaultConfig::stuck_samples`] consecutive bit-identical values (zero variance)
 //!   while some other sensor's output moves (identical readings everywhere are a quiet truth)
-//!   and the fused output moved by more than the calibrated std `sqrt(R_cal)` during the run (a sensor at
-//!   rest whose noise is below its quantizer step reads one code for seconds). With
+//!   and the fused output moved by more than the calibrated std `sqrt(R_cal)` during the run
+//!   (a sensor at rest whose noise is below its quantizer step reads one code for seconds). With
 //!   white noise of std sigma and a quantizer step q, two successive samples are equal with
 //!   probability about `q / (2 sqrt(pi) sigma)` (0.11 for the MPU9150 at 0.15 deg/s), so a run of
 //!   20 happens by chance with probability ~1e-18 per sample.
@@ -311,6 +315,17 @@ impl FaultEvent {
     }
 }
 
+/// The default margins of the mean test on the disagreement of window means
+/// ([`FaultConfig::mean_margins`]), `k_L` for the windows W, W/2 and W/4: real window means
+/// are heavier-tailed than normal. Measured on the robot logs with `bench/fault/margins.py`
+/// (both healthy runs, their ten 4-IMU subsets, and the 60 step onsets of the robot tests,
+/// where no healthy IMU may be excluded): W needs 6 (5 excludes a healthy IMU at 31.9 s in a
+/// subset), W/2 18 (16 excludes one in a step case), W/4 14 (13 excludes one at 31.6 s in a
+/// subset); 16 keeps W/4 a seventh above that. Larger margins cost more than step latency: at
+/// 7/21/16 a drift of 0.01 rad/s per s on the driving run is learnt as the sensor's own disagreement
+/// until it reaches 0.10 rad/s, against 0.013 rad/s here.
+pub const MEAN_MARGINS: [f64; 3] = [6.0, 18.0, 16.0];
+
 /// Detector settings. Build with [`FaultConfig::new`] and change fields as needed.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FaultConfig {
@@ -354,6 +369,11 @@ pub struct FaultConfig {
     pub relative_prior: f64,
     /// Memory of the relative model, s (default 300: forgetting factor `1 - 1/(300 rate)`).
     pub relative_memory_s: f64,
+    /// The mean test's margins `k_L` on the disagreement of window means for the windows W,
+    /// W/2 and W/4 (default [`MEAN_MARGINS`], measured on the robot logs: an array that
+    /// disagrees more in motion may need larger ones, at the cost of slower step and drift
+    /// detection).
+    pub mean_margins: [f64; 3],
 }
 
 impl FaultConfig {
@@ -383,6 +403,7 @@ impl FaultConfig {
             stamp_error_s: 0.0,
             relative_prior: 0.03,
             relative_memory_s: 300.0,
+            mean_margins: MEAN_MARGINS,
         }
     }
 
@@ -432,6 +453,9 @@ impl FaultConfig {
         }
         if !(self.relative_memory_s > 0.0 && self.relative_memory_s.is_finite()) {
             return bad("relative_memory_s");
+        }
+        if !self.mean_margins.iter().all(|k| *k >= 0.0 && k.is_finite()) {
+            return bad("mean_margins");
         }
         Ok(())
     }
