@@ -4,10 +4,19 @@
 mod common;
 use common::{fuse, tmp};
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 use mimu_sim::fault::{FaultInjection, InjectedFault};
 use mimu_sim::{ArrayConfig, ArraySimulator, ProfileSpec};
+
+/// A temp folder `name` with the log and the calibration of [`write_inputs`]: the folder,
+/// the log, the calibration and the truth z rate.
+fn inputs(name: &str) -> (PathBuf, PathBuf, PathBuf, Vec<f64>) {
+    let dir = tmp(name);
+    let (log, calib) = (dir.join("array.csv"), dir.join("calib.toml"));
+    let truth = write_inputs(&log, &calib);
+    (dir, log, calib, truth)
+}
 
 /// Writes the log and the calibration (true biases, Table 1 ARW); returns the truth z rate.
 fn write_inputs(log: &Path, calib: &Path) -> Vec<f64> {
@@ -69,9 +78,7 @@ fn rms_after(path: &Path, truth: &[f64], from_s: f64) -> f64 {
 
 #[test]
 fn fault_tolerant_fuse_reports_and_survives_faults() {
-    let dir = tmp("ft");
-    let (log, calib) = (dir.join("array.csv"), dir.join("calib.toml"));
-    let truth = write_inputs(&log, &calib);
+    let (dir, log, calib, truth) = inputs("ft");
     let (ft_out, plain_out, events) = (
         dir.join("ft.csv"),
         dir.join("plain.csv"),
@@ -114,9 +121,7 @@ fn fault_tolerant_fuse_reports_and_survives_faults() {
 
 #[test]
 fn events_need_the_flag_and_mean_is_refused() {
-    let dir = tmp("args");
-    let (log, calib) = (dir.join("array.csv"), dir.join("calib.toml"));
-    write_inputs(&log, &calib);
+    let (dir, log, calib, _) = inputs("args");
     let out = dir.join("o.csv");
     let o = fuse(
         &log,
@@ -144,9 +149,7 @@ fn events_need_the_flag_and_mean_is_refused() {
 /// the built-in ones, and a set given explicitly equal to them gives the same output.
 #[test]
 fn fault_margins_are_checked_and_the_default_is_the_library_s() {
-    let dir = tmp("margins");
-    let (log, calib) = (dir.join("array.csv"), dir.join("calib.toml"));
-    write_inputs(&log, &calib);
+    let (dir, log, calib, _) = inputs("margins");
     let out = dir.join("o.csv");
     let out_s = out.to_str().unwrap();
     for (bad, says) in [

@@ -145,6 +145,23 @@ fn inject(src: &str, dir: &Path, fault: Fault, t0_s: f64, onset_s: f64) -> PathB
     path
 }
 
+/// The run's IMU files with imu3's replaced by a copy with `fault` from `onset_s` on.
+fn with_fault(imus: &[String], dir: &Path, fault: Fault, t0_s: f64, onset_s: f64) -> Vec<String> {
+    let mut faulty = imus.to_vec();
+    faulty[FAULTY] = inject(&imus[FAULTY], dir, fault, t0_s, onset_s)
+        .display()
+        .to_string();
+    faulty
+}
+
+/// Fails naming `what` if any IMU but the faulty one was excluded.
+fn assert_only_faulty(excl: &[Exclusion], what: &str) {
+    assert!(
+        excl.iter().all(|e| e.0 == FAULTY),
+        "{what}: a healthy IMU excluded: {excl:?}"
+    );
+}
+
 /// RMS over the three axes of `a - b` from `from_s` on (same stamps, row for row).
 fn rms_from(a: &[[f64; 4]], b: &[[f64; 4]], from_s: f64) -> f64 {
     assert_eq!(a.len(), b.len(), "the outputs have different lengths");
@@ -200,9 +217,7 @@ fn run(run: &str, onset_s: f64) {
         Fault::Stops,
         Fault::ReadsZero,
     ] {
-        let bad = inject(&imus[FAULTY], &dir, fault, t0, onset_s);
-        let mut faulty = imus.clone();
-        faulty[FAULTY] = bad.display().to_string();
+        let faulty = with_fault(&imus, &dir, fault, t0, onset_s);
         let (ft, excl) = fuse(
             &faulty,
             &calib,
@@ -231,10 +246,7 @@ fn run(run: &str, onset_s: f64) {
             kinds.join(", "),
             e_ft / e_plain
         );
-        assert!(
-            excl.iter().all(|e| e.0 == FAULTY),
-            "{run} {fault:?}: a healthy IMU excluded: {excl:?}"
-        );
+        assert_only_faulty(&excl, &format!("{run} {fault:?}"));
         assert!(
             first >= onset_s - 1e-6 && first - onset_s <= 0.3,
             "{run} {fault:?}: first exclusion at {first} s, onset {onset_s} s"
@@ -278,14 +290,9 @@ fn step_at_many_onsets() {
         let t0 = healthy[0][0];
         for onset_s in onsets.step_by(5).map(f64::from) {
             for axis in 0..3 {
-                let bad = inject(&imus[FAULTY], &dir, Fault::Step(axis), t0, onset_s);
-                let mut faulty = imus.clone();
-                faulty[FAULTY] = bad.display().to_string();
+                let faulty = with_fault(&imus, &dir, Fault::Step(axis), t0, onset_s);
                 let (_, excl) = fuse(&faulty, &calib, true, &dir.join("step.csv"));
-                assert!(
-                    excl.iter().all(|e| e.0 == FAULTY),
-                    "{run} step on axis {axis} at {onset_s} s: a healthy IMU excluded: {excl:?}"
-                );
+                assert_only_faulty(&excl, &format!("{run} step on axis {axis} at {onset_s} s"));
                 let first = excl
                     .iter()
                     .min_by(|a, b| a.2.total_cmp(&b.2))
@@ -336,20 +343,9 @@ fn slow_drift_is_not_learnt() {
     for (run, onset_s) in [(RUNS[0], 20.0), (RUNS[1], 10.0)] {
         let imus = robot_imus(&data, run);
         let (healthy, _) = fuse(&imus, &calib, true, &dir.join("healthy.csv"));
-        let bad = inject(
-            &imus[FAULTY],
-            &dir,
-            Fault::Drift(0, SLOPE),
-            healthy[0][0],
-            onset_s,
-        );
-        let mut faulty = imus.clone();
-        faulty[FAULTY] = bad.display().to_string();
+        let faulty = with_fault(&imus, &dir, Fault::Drift(0, SLOPE), healthy[0][0], onset_s);
         let (_, excl) = fuse(&faulty, &calib, true, &dir.join("drift.csv"));
-        assert!(
-            excl.iter().all(|e| e.0 == FAULTY),
-            "{run} drift: a healthy IMU excluded: {excl:?}"
-        );
+        assert_only_faulty(&excl, &format!("{run} drift"));
         let first = excl.iter().map(|e| e.2).fold(f64::INFINITY, f64::min);
         let offset = SLOPE * (first - onset_s);
         println!(
