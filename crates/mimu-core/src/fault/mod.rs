@@ -121,9 +121,10 @@
 //!   100 Hz, W/4 is 0.16 s.
 //!
 //! The healthy window means bound what any threshold can do on these logs: on the driving
-//! run the leave-one-out residual of a healthy IMU, integrated over a window, reaches 9-11
-//! mrad whatever the window (4 to 128 samples: a bounded relative angle, mounts that flex and
-//! come back), so a 0.05 rad/s step is told from them only after about 0.2 s. Measured over 60
+//! run the residual of a healthy IMU against the mean of the others (no model), integrated
+//! over a window, reaches 8.6-10.8 mrad whatever the window (4 to 128 samples: a bounded
+//! relative angle, mounts that flex and come back), so a 0.05 rad/s step is told from them
+//! only after about 0.2 s. Measured over 60
 //! step onsets: 56 excluded within 0.3 s, the slowest after 0.47 s.
 //!
 //! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
