@@ -109,8 +109,12 @@ fn inject(src: &str, dir: &Path, fault: Fault, t0_s: f64, onset_s: f64) -> PathB
     let mut held: Option<[f64; 3]> = None;
     for (n, line) in text.lines().enumerate() {
         let mut c: Vec<String> = line.split(',').map(String::from).collect();
-        let t_s = c[0].parse::<i64>().unwrap_or(0) as f64 * 1e-9;
-        if n > 0 && t_s >= t0_s + onset_s {
+        let t_s = if n > 0 {
+            c[0].parse::<i64>().unwrap() as f64 * 1e-9
+        } else {
+            f64::NEG_INFINITY // the header
+        };
+        if t_s >= t0_s + onset_s {
             let g = [1, 2, 3].map(|i| c[i].parse::<f64>().unwrap());
             let y = match fault {
                 Fault::Stops => break,

@@ -147,7 +147,7 @@ pub struct Args {
     /// With --fault-tolerant: the mean test's margins on the disagreement of window means for
     /// the windows W, W/2 and W/4 (default 6,18,16, measured on the 5-IMU robot logs; larger:
     /// fewer false exclusions on an array that disagrees more in motion, slower detection of
-    /// steps and drifts). `bench/fault/margins.py` measures a set on the robot logs.
+    /// steps and drifts). `bench/fault/run.sh` measures a set on the robot logs.
     #[arg(long, requires = "fault_tolerant", value_name = "W,W2,W4", value_parser = parse_margins)]
     pub fault_margins: Option<Margins>,
 }
@@ -166,7 +166,7 @@ fn parse_margins(s: &str) -> Result<Margins, String> {
         })
         .collect::<Result<_, _>>()?;
     match v[..] {
-        [a, b, c] if v.iter().all(|k| k.is_finite() && *k >= 0.0) => Ok(Margins([a, b, c])),
+        [a, b, c] if v.iter().all(|&k| mimu_core::fault::valid_margin(k)) => Ok(Margins([a, b, c])),
         [_, _, _] => Err("margins must be finite and at least 0".into()),
         _ => Err(format!("three margins (W, W/2, W/4), got {}", v.len())),
     }

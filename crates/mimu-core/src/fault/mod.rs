@@ -93,8 +93,8 @@
 //! ```
 //!
 //! The mean test, over three windows L = W, W/2 and W/4 (a shorter one reaches a step's full
-//! size sooner, a longer one averages more disagreement away), with the per-sample variance without
-//! the stamp term, `V'_i = R_i + E_a`, `q'_i = 1 / sqrt(V'_i + V'_-i)`:
+//! size sooner, a longer one averages more disagreement away), with the per-sample variance
+//! without the stamp term, `V'_i = R_i + E_a`, `q'_i = 1 / sqrt(V'_i + V'_-i)`:
 //!
 //! ```text
 //! m_i,L = sum r q'^2 / sum q'^2            the weighted mean residual of the window
@@ -117,15 +117,15 @@
 //!   smallest values at which both healthy robot runs, all ten of their 4-IMU subsets and the
 //!   60 step cases of the robot tests exclude no healthy IMU (5, 16 and 13 do: the driving
 //!   run's mounts flex, imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at 31.5 and 51 s),
-//!   W/4 with a seventh more (`bench/fault/margins.py` measures any set). At the robot logs'
-//!   100 Hz, W/4 is 0.16 s.
+//!   W/4 with a seventh more (`bench/fault/run.sh` measures any set). At the robot logs' 100
+//!   Hz, W/4 is 0.16 s.
 //!
 //! The healthy window means bound what any threshold can do on these logs: on the driving
 //! run the residual of a healthy IMU against the mean of the others (no model), integrated
 //! over a window, reaches 8.6-10.8 mrad whatever the window (4 to 128 samples: a bounded
 //! relative angle, mounts that flex and come back), so a 0.05 rad/s step is told from them
-//! only after about 0.2 s. Measured over 60
-//! step onsets: 56 excluded within 0.3 s, the slowest after 0.47 s.
+//! only after about 0.2 s. Measured over 60 step onsets: 56 excluded within 0.3 s, the slowest
+//! after 0.47 s.
 //!
 //! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
 //! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]; each
@@ -318,14 +318,19 @@ impl FaultEvent {
 
 /// The default margins of the mean test on the disagreement of window means
 /// ([`FaultConfig::mean_margins`]), `k_L` for the windows W, W/2 and W/4: real window means
-/// are heavier-tailed than normal. Measured on the robot logs with `bench/fault/margins.py`
+/// are heavier-tailed than normal. Measured on the robot logs with `bench/fault/run.sh`
 /// (both healthy runs, their ten 4-IMU subsets, and the 60 step onsets of the robot tests,
 /// where no healthy IMU may be excluded): W needs 6 (5 excludes a healthy IMU at 31.9 s in a
 /// subset), W/2 18 (16 excludes one in a step case), W/4 14 (13 excludes one at 31.6 s in a
 /// subset); 16 keeps W/4 a seventh above that. Larger margins cost more than step latency: at
-/// 7/21/16 a drift of 0.01 rad/s per s on the driving run is learnt as the sensor's own disagreement
-/// until it reaches 0.10 rad/s, against 0.013 rad/s here.
+/// 7/21/16 a drift of 0.01 rad/s per s on the driving run is learnt as the sensor's own
+/// disagreement until it reaches 0.10 rad/s, against 0.013 rad/s here.
 pub const MEAN_MARGINS: [f64; 3] = [6.0, 18.0, 16.0];
+
+/// Whether `k` can be a mean-test margin ([`FaultConfig::mean_margins`]): finite and at least 0.
+pub fn valid_margin(k: f64) -> bool {
+    k.is_finite() && k >= 0.0
+}
 
 /// Detector settings. Build with [`FaultConfig::new`] and change fields as needed.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -455,7 +460,7 @@ impl FaultConfig {
         if !(self.relative_memory_s > 0.0 && self.relative_memory_s.is_finite()) {
             return bad("relative_memory_s");
         }
-        if !self.mean_margins.iter().all(|k| *k >= 0.0 && k.is_finite()) {
+        if !self.mean_margins.into_iter().all(valid_margin) {
             return bad("mean_margins");
         }
         Ok(())
