@@ -6,9 +6,12 @@
 //!
 //! A line that is anything else is declined, and the full rules ([`RowRules::split`],
 //! [`RowRules::time`], [`RowRules::number`]) read it and give its error. Where both read a line,
-//! they give the same stamp and values to the bit: a value is Clinger's exact product or
-//! quotient, one correctly rounded operation, which is what `fast-float2` gives too (tested
-//! line by line on generated text in `block.rs`).
+//! they give the same stamp and values to the bit (tested line by line on generated and mangled
+//! text in `block.rs`): a value cell is read by `fast-float2`'s partial parse (Eisel-Lemire,
+//! correctly rounded, as [`super::number::parse_f64`] rounds), which takes the cell's length
+//! with its value (8.64 M logged decimals: 111 ms in a tight loop, 127 ms by the exact decimal
+//! scan, on the benchmark machine); the stamp is scanned as an exact decimal (`number.rs`),
+//! whose digits give integer nanoseconds without rounding.
 use super::dialect::Separator;
 use super::number::{Scanned, scan};
 use super::reader::TimeSource;
@@ -99,18 +102,20 @@ impl FastRows {
                 at += 1;
             }
             let rest = &bytes[at..];
-            if slot != SKIP || k == self.time_column {
+            if k == self.time_column {
                 let s = scan(rest)?;
-                if k == self.time_column {
-                    if self.check_integral && !s.integral {
-                        return None;
-                    }
-                    t_ns = Some(stamp_ns(&s, self.time_unit)?);
+                if self.check_integral && !s.integral {
+                    return None;
                 }
+                t_ns = Some(stamp_ns(&s, self.time_unit)?);
                 if slot != SKIP {
                     values[slot].push(s.exact_f64()?);
                 }
                 at += s.len;
+            } else if slot != SKIP {
+                let (v, len) = value(rest)?;
+                values[slot].push(v);
+                at += len;
             } else {
                 // a cell that is not read: up to the next separator, with no quote in it
                 let len = rest
@@ -148,6 +153,17 @@ impl FastRows {
             len: at,
             taken,
         })
+    }
+}
+
+/// The number at the start of `bytes` and its length, by `fast-float2` (Eisel-Lemire: correctly
+/// rounded, as the full rules' [`super::number::parse_f64`]); `None` for no number or one that is
+/// not finite (`inf`, `nan`, an overflow: the full rules read those and mark them).
+#[inline]
+fn value(bytes: &[u8]) -> Option<(f64, usize)> {
+    match fast_float2::parse_partial::<f64, _>(bytes) {
+        Ok((v, len)) if v.is_finite() => Some((v, len)),
+        _ => None,
     }
 }
 
