@@ -42,19 +42,7 @@ type Exclusion = (usize, String, f64, String);
 /// from the event file.
 fn fuse(imus: &[String], calib: &Path, ft: bool, out: &Path) -> (Vec<[f64; 4]>, Vec<Exclusion>) {
     let events = out.with_extension("events.csv");
-    let mut a: Vec<String> = vec!["fuse".into()];
-    a.extend(imu_args(imus));
-    a.extend(
-        [
-            "--calib",
-            calib.to_str().unwrap(),
-            "--method",
-            "mmse",
-            "-o",
-            out.to_str().unwrap(),
-        ]
-        .map(String::from),
-    );
+    let mut a = fuse_args(imus, calib, out);
     if ft {
         a.extend(["--fault-tolerant", "--events", events.to_str().unwrap()].map(String::from));
     }
@@ -84,6 +72,15 @@ fn fuse(imus: &[String], calib: &Path, ft: bool, out: &Path) -> (Vec<[f64; 4]>, 
         }
     }
     (rows, excl)
+}
+
+/// `mimu fuse` of `imus` with plain MMSE into `out`.
+fn fuse_args(imus: &[String], calib: &Path, out: &Path) -> Vec<String> {
+    let mut a: Vec<String> = vec!["fuse".into()];
+    a.extend(imu_args(imus));
+    let (calib, out) = (calib.to_str().unwrap(), out.to_str().unwrap());
+    a.extend(["--calib", calib, "--method", "mmse", "-o", out].map(String::from));
+    a
 }
 
 /// What is done to the faulty IMU's rows from the onset on.
@@ -200,14 +197,20 @@ fn normals(seed: u64) -> impl FnMut() -> f64 {
     }
 }
 
+/// The robot data, a fresh temp dir `name` and a calibration in it (the first 2 s of the
+/// driving run, with the Kalibr chain's rotations and noise densities).
+fn calibrated(name: &str) -> (PathBuf, PathBuf, PathBuf) {
+    let data = robot_data();
+    let dir = tmp(name);
+    let calib = dir.join("robot.toml");
+    ok(&calibrate_robot_with(&data, &calib, &["--kalibr-noise"]));
+    (data, dir, calib)
+}
+
 /// The healthy run logs no exclusion; each injected fault is excluded within 0.3 s, alone,
 /// and the fault-tolerant output stays near the healthy fusion.
 fn run(run: &str, onset_s: f64) {
-    let data = robot_data();
-    let dir = tmp(run);
-    let calib = dir.join("robot.toml");
-    // the rotations and the noise densities of the Kalibr chain
-    ok(&calibrate_robot_with(&data, &calib, &["--kalibr-noise"]));
+    let (data, dir, calib) = calibrated(run);
     let imus = robot_imus(&data, run);
     let (healthy, excl) = fuse(&imus, &calib, true, &dir.join("healthy-ft.csv"));
     println!("{run}: healthy run, {} exclusions", excl.len());
@@ -283,10 +286,7 @@ fn csl_wlk_run1_healthy_and_with_injected_faults() {
 /// case within 0.6 s, at least 90 % within 0.3 s and 90 % classified `step`.
 #[test]
 fn step_at_many_onsets() {
-    let data = robot_data();
-    let dir = tmp("step-onsets");
-    let calib = dir.join("robot.toml");
-    ok(&calibrate_robot_with(&data, &calib, &["--kalibr-noise"]));
+    let (data, dir, calib) = calibrated("step-onsets");
     let (mut latencies, mut steps) = (Vec::new(), 0usize);
     for (run, onsets) in [(RUNS[0], 5..=65), (RUNS[1], 5..=35)] {
         let imus = robot_imus(&data, run);
@@ -340,10 +340,7 @@ fn step_at_many_onsets() {
 #[test]
 fn slow_drift_is_not_learnt() {
     const SLOPE: f64 = 0.01;
-    let data = robot_data();
-    let dir = tmp("drift");
-    let calib = dir.join("robot.toml");
-    ok(&calibrate_robot_with(&data, &calib, &["--kalibr-noise"]));
+    let (data, dir, calib) = calibrated("drift");
     for (run, onset_s) in [(RUNS[0], 20.0), (RUNS[1], 10.0)] {
         let imus = robot_imus(&data, run);
         let (healthy, _) = fuse(&imus, &calib, true, &dir.join("healthy.csv"));
@@ -395,4 +392,99 @@ fn healthy_four_imu_subsets() {
         }
     }
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--fault-trace` shows the detector's statistics: one row per frame and IMU axis, every
+/// included IMU's statistics at or below their thresholds until the first exclusion (an alarm
+/// always excludes someone), and the step's IMU above one at the sample of its exclusion,
+/// where it leaves the fusion.
+#[test]
+fn the_trace_shows_why_an_imu_is_excluded() {
+    let (data, dir, calib) = calibrated("trace");
+    let imus = robot_imus(&data, RUNS[0]);
+    let (healthy, _) = fuse(&imus, &calib, true, &dir.join("healthy.csv"));
+    let faulty = with_fault(&imus, &dir, Fault::Step(STEP_AXIS), healthy[0][0], 45.0);
+    let (out, events, trace) = (
+        dir.join("step.csv"),
+        dir.join("step.events.csv"),
+        dir.join("step.trace.csv"),
+    );
+    let mut a = fuse_args(&faulty, &calib, &out);
+    let (events_arg, trace_arg) = (events.to_str().unwrap(), trace.to_str().unwrap());
+    a.extend(
+        [
+            "--fault-tolerant",
+            "--events",
+            events_arg,
+            "--fault-trace",
+            trace_arg,
+        ]
+        .map(String::from),
+    );
+    ok(&mimu(&a.iter().map(String::as_str).collect::<Vec<_>>()));
+    // the first exclusion: sample, imu, axis
+    let first = std::fs::read_to_string(&events).unwrap();
+    let first: Vec<&str> = first.lines().nth(2).expect("no event").split(',').collect();
+    let (sample, imu, axis): (u64, usize, &str) = (
+        first[0].parse().unwrap(),
+        first[2].parse().unwrap(),
+        first[3],
+    );
+    assert_eq!(imu, FAULTY, "{first:?}");
+    let text = std::fs::read_to_string(&trace).unwrap();
+    let mut lines = text.lines();
+    assert!(
+        lines
+            .next()
+            .unwrap()
+            .starts_with("# mimu fuse --fault-tolerant trace")
+    );
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 22, "{header:?}");
+    let col = |name: &str| header.iter().position(|&h| h == name).unwrap();
+    let ratios: Vec<usize> = ["variance_ratio", "ratio_w", "ratio_w2", "ratio_w4"]
+        .map(col)
+        .to_vec();
+    let (mut rows, mut at_exclusion) = (0u64, None);
+    for (k, line) in lines.enumerate() {
+        let c: Vec<&str> = line.split(',').collect();
+        assert_eq!(c.len(), 22, "row {k}: {line}");
+        let s: u64 = c[0].parse().unwrap();
+        assert_eq!(
+            s,
+            k as u64 / 15,
+            "row {k}: frames of 5 IMUs x 3 axes in order"
+        );
+        let worst = ratios
+            .iter()
+            .map(|&i| c[i].parse::<f64>().unwrap())
+            .fold(0.0, f64::max);
+        let included = c[col("included")] == "1";
+        if (64..sample).contains(&s) && included {
+            assert!(worst <= 1.0 + 1e-9, "before the exclusion, row {k}: {line}");
+        }
+        if s == sample && c[2] == imu.to_string() && c[3] == axis {
+            at_exclusion = Some((included, worst));
+        }
+        rows += 1;
+    }
+    assert_eq!(rows, 15 * out_rows(&out), "one row per frame and IMU axis");
+    let (included, worst) = at_exclusion.expect("the exclusion's row");
+    println!(
+        "trace: {rows} rows; imu3 {axis} at sample {sample}: statistic {worst:.2} x threshold"
+    );
+    assert!(
+        !included && worst > 1.0,
+        "at the exclusion: {included} {worst}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// The data rows of a fused CSV (every frame gives one with plain MMSE on these logs).
+fn out_rows(path: &Path) -> u64 {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
+        .count() as u64
 }

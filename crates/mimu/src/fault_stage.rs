@@ -2,7 +2,7 @@
 //! (method `mmse-ufir`) the same per-axis UFIR filter as the chain. Events are kept for the
 //! caller to report.
 use mimu_core::calib::SensorCalib;
-use mimu_core::fault::{FaultAction, FaultConfig, FaultEvent, FaultTolerantFuser};
+use mimu_core::fault::{ChannelTrace, FaultAction, FaultConfig, FaultEvent, FaultTolerantFuser};
 use mimu_core::ufir::{PolyConfig, PolyUfirVec};
 use mimu_io::GyroUnit;
 
@@ -129,6 +129,17 @@ impl FaultStage {
             Some(fl) => [0, 1, 2].map(|a| fl[a].push(f.rate[a])),
             None => f.rate,
         }))
+    }
+
+    /// The detector's view of every IMU axis after the last frame (IMU-major: `3 imu + axis`),
+    /// with the sample index of that frame; `None` before the first frame.
+    pub fn trace(&self) -> Option<(u64, Vec<ChannelTrace>)> {
+        let sample = self.fuser.samples().checked_sub(1)?;
+        let rows = (0..self.fuser.n_sensors())
+            .flat_map(|i| (0..3).map(move |a| (i, a)))
+            .map(|(i, a)| self.fuser.trace(i, a))
+            .collect::<Option<Vec<_>>>()?;
+        Some((sample, rows))
     }
 
     /// The events since the last call.

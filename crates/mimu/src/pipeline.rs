@@ -303,6 +303,12 @@ impl Pipeline {
             .unwrap_or_default()
     }
 
+    /// The fault detector's view of every IMU axis after the last frame, with that frame's
+    /// sample index (fault-tolerant pipelines, [`FaultStage::trace`]).
+    pub fn fault_trace(&self) -> Option<(u64, Vec<mimu_core::fault::ChannelTrace>)> {
+        self.fault.as_ref().and_then(FaultStage::trace)
+    }
+
     /// The fault stage's summary (fault-tolerant pipelines).
     pub fn fault_summary(&self) -> Option<FaultSummary> {
         self.fault.as_ref().map(FaultStage::summary)

@@ -14,7 +14,7 @@ use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, CsvWriter, Frame};
 
 use super::calib_check;
-use super::fuse_fault::EventLog;
+use super::fuse_fault::{EventLog, TraceLog};
 use super::log_input::{LogArgs, progress, report_stats};
 use super::paths::{Named, check_outputs, some};
 
@@ -144,6 +144,11 @@ pub struct Args {
     /// With --fault-tolerant: CSV of the events `sample,t_s,imu,axis,action,kind,variance`.
     #[arg(long, requires = "fault_tolerant")]
     pub events: Option<PathBuf>,
+    /// With --fault-tolerant: CSV of what the detector computed in every frame for every IMU
+    /// axis (residual, variance test, each mean window's mean, standard error, disagreement
+    /// terms and statistic over its threshold), to see why an IMU was or was not excluded.
+    #[arg(long, requires = "fault_tolerant", value_name = "PATH")]
+    pub fault_trace: Option<PathBuf>,
     /// With --fault-tolerant: the mean test's margins on the disagreement of window means for
     /// the windows W, W/2 and W/4 (default 6,18,16, measured on the 5-IMU robot logs; larger:
     /// fewer false exclusions on an array that disagrees more in motion, slower detection of
@@ -232,6 +237,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let outputs: Vec<Named> = [
         Some(Named::new("-o", &args.output)),
         some("--events", &args.events),
+        some("--fault-trace", &args.fault_trace),
     ]
     .into_iter()
     .flatten()
@@ -282,6 +288,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         )?),
         false => None,
     };
+    let mut trace = match &args.fault_trace {
+        Some(p) => Some(TraceLog::create(
+            p,
+            rate.map_or(calib.rate_hz, |r| r.hz()),
+            unit,
+        )?),
+        None => None,
+    };
     let mut out = CsvWriter::create(&args.output)?;
     // the unit travels with the numbers (every CSV reader of mimu takes it from here)
     out.line(&format!("# gyro_unit={unit}"))?;
@@ -324,6 +338,11 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         if let Some(log) = events.as_mut() {
             log.write(&pipeline.take_events())?;
         }
+        if let Some(log) = trace.as_mut()
+            && let Some((sample, rows)) = pipeline.fault_trace()
+        {
+            log.write(sample, &rows)?;
+        }
     }
     if let Some(a) = accel.as_mut() {
         for s in a.finish()? {
@@ -337,6 +356,9 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     report_stats(&reader.stats());
     if let (Some(log), Some(summary)) = (events, pipeline.fault_summary()) {
         log.finish(&summary)?;
+    }
+    if let Some(log) = trace {
+        log.finish()?;
     }
     eprintln!(
         "fused {frames} frames of {} IMUs with {}: {rows} rows [{unit}{}, body frame] to {}; \

@@ -1,11 +1,13 @@
 //! The events of `mimu fuse --fault-tolerant` ([`mimu::fault_stage`]): every exclusion and
 //! readmission printed to stderr and, with `--events PATH`, written as CSV
 //! `sample,t_s,imu,axis,action,kind,variance` (t in s from the first frame; variance = the
-//! adapted per-sample variance R_i in the log's gyro unit squared at the event).
+//! adapted per-sample variance R_i in the log's gyro unit squared at the event). With
+//! `--fault-trace PATH`, what the detector computed in every frame for every IMU axis
+//! ([`TraceLog`]).
 use std::path::{Path, PathBuf};
 
 use mimu::fault_stage::FaultSummary;
-use mimu_core::fault::FaultEvent;
+use mimu_core::fault::{ChannelTrace, FaultEvent};
 use mimu_io::{CsvWriter, GyroUnit};
 
 const AXES: [&str; 3] = ["x", "y", "z"];
@@ -77,6 +79,79 @@ impl EventLog {
             w.finish()?;
             eprintln!("fault events written to {}", p.display());
         }
+        Ok(())
+    }
+}
+
+/// The columns of a mean window in the trace, after its suffix (`_w`, `_w2`, `_w4`).
+const WINDOW_COLUMNS: [&str; 5] = ["mean", "se", "common", "own", "ratio"];
+
+/// The detector's statistics, one CSV row per frame and IMU axis:
+/// `sample,t_s,imu,axis,included,residual,variance_ratio` and, for each mean window W, W/2
+/// and W/4 (suffix `_w`, `_w2`, `_w4`), its weighted mean residual, standard error, common
+/// and own disagreement (each in the gyro unit) and its statistic over the alarm threshold
+/// (a ratio above 1 alarms; see `mimu_core::fault`).
+pub struct TraceLog {
+    path: PathBuf,
+    out: CsvWriter,
+    rate_hz: f64,
+    rows: u64,
+}
+
+impl TraceLog {
+    /// A trace written to `path`.
+    pub fn create(path: &Path, rate_hz: f64, unit: GyroUnit) -> anyhow::Result<Self> {
+        let mut out = CsvWriter::create(path)?;
+        out.line(&format!(
+            "# mimu fuse --fault-tolerant trace; t_s in s from the first frame; residual, mean, \
+             se, common and own in {unit}; ratios alarm above 1 (mimu_core::fault)"
+        ))?;
+        let mut header = String::from("sample,t_s,imu,axis,included,residual,variance_ratio");
+        for suffix in ["w", "w2", "w4"] {
+            for c in WINDOW_COLUMNS {
+                header += &format!(",{c}_{suffix}");
+            }
+        }
+        out.line(&header)?;
+        Ok(TraceLog {
+            path: path.to_path_buf(),
+            out,
+            rate_hz,
+            rows: 0,
+        })
+    }
+
+    /// The rows of frame `sample`, one per IMU axis (`traces` IMU-major, three per IMU).
+    pub fn write(&mut self, sample: u64, traces: &[ChannelTrace]) -> anyhow::Result<()> {
+        let t = sample as f64 / self.rate_hz;
+        for (k, c) in traces.iter().enumerate() {
+            let mut line = format!(
+                "{sample},{t:.6},{},{},{},{:.6e},{:.6e}",
+                k / 3,
+                AXES[k % 3],
+                u8::from(c.included),
+                c.residual,
+                c.variance_ratio
+            );
+            for w in &c.windows {
+                for v in [w.mean, w.std_error, w.common, w.own, w.ratio] {
+                    line += &format!(",{v:.6e}");
+                }
+            }
+            self.out.line(&line)?;
+            self.rows += 1;
+        }
+        Ok(())
+    }
+
+    /// Closes the trace.
+    pub fn finish(self) -> anyhow::Result<()> {
+        self.out.finish()?;
+        eprintln!(
+            "fault trace: {} rows written to {}",
+            self.rows,
+            self.path.display()
+        );
         Ok(())
     }
 }

@@ -6,6 +6,10 @@
 //! reading and the normalised residual) and a few dozen scalars; nothing allocates. Per sample
 //! the cost is O(S) per axis; an exclusion costs O(S^2 W) once (the others' windows are
 //! recomputed without the excluded sensor).
+mod trace;
+
+pub use trace::{ChannelTrace, WindowTrace};
+
 use super::stats::{chi2_upper_quantile, normal_upper_quantile};
 use super::{FaultAction, FaultConfig, FaultError, FaultEvent, FaultKind};
 use crate::fuse::{FuseError, Fused, SensorFrame, check_len, check_sensor_count};

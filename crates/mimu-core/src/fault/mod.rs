@@ -120,12 +120,14 @@
 //!   W/4 with a seventh more (`bench/fault/run.sh` measures any set). At the robot logs' 100
 //!   Hz, W/4 is 0.16 s.
 //!
-//! The healthy window means bound what any threshold can do on these logs: on the driving
-//! run the residual of a healthy IMU against the mean of the others (no model), integrated
-//! over a window, reaches 8.6-10.8 mrad whatever the window (4 to 128 samples: a bounded
-//! relative angle, mounts that flex and come back), so a 0.05 rad/s step is told from them
-//! only after about 0.2 s. Measured over 60 step onsets: 56 excluded within 0.3 s, the slowest
-//! after 0.47 s.
+//! What limits a step's detection on the robot logs is this variance model, not the data
+//! (measured with [`FaultTolerantFuser::trace`], `mimu fuse --fault-trace`,
+//! `bench/fault/trace.py`): a healthy IMU's residual after the relative model, integrated over
+//! any window of 4 to 128 samples, turns at most 4 mrad for imu3 (3.3-10.8 mrad for the
+//! others), which a 0.05 rad/s step outgrows in 0.08-0.16 s; but 0.3 s after the slowest
+//! onsets the windows W/2 and W/4 alarm only at 1.4-3.1 times the step, through the white
+//! standard error (with E_a) on the driving run and k_L E_w on the walking run. Measured over
+//! 60 step onsets: 56 excluded within 0.3 s, the slowest after 0.47 s.
 //!
 //! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
 //! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]; each
@@ -228,7 +230,7 @@ use core::fmt;
 pub mod fuser;
 pub mod stats;
 
-pub use fuser::{ChannelStatus, FaultTolerantFuser};
+pub use fuser::{ChannelStatus, ChannelTrace, FaultTolerantFuser, WindowTrace};
 
 /// What went wrong with a sensor axis.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
