@@ -293,6 +293,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
             p,
             rate.map_or(calib.rate_hz, |r| r.hz()),
             unit,
+            config.fault_margins,
         )?),
         None => None,
     };

@@ -99,12 +99,20 @@ pub struct TraceLog {
 }
 
 impl TraceLog {
-    /// A trace written to `path`.
-    pub fn create(path: &Path, rate_hz: f64, unit: GyroUnit) -> anyhow::Result<Self> {
+    /// A trace written to `path`, for the mean test's `margins` k (W, W/2, W/4).
+    pub fn create(
+        path: &Path,
+        rate_hz: f64,
+        unit: GyroUnit,
+        margins: [f64; 3],
+    ) -> anyhow::Result<Self> {
         let mut out = CsvWriter::create(path)?;
         out.line(&format!(
             "# mimu fuse --fault-tolerant trace; t_s in s from the first frame; residual, mean, \
-             se, common and own in {unit}; ratios alarm above 1 (mimu_core::fault)"
+             se, common and own in {unit}; ratio = mean^2 / (se^2 + k max(common, own)^2) over \
+             its alarm threshold, k = {},{},{} for W,W2,W4; ratios alarm above 1 \
+             (mimu_core::fault)",
+            margins[0], margins[1], margins[2]
         ))?;
         let mut header = String::from("sample,t_s,imu,axis,included,residual,variance_ratio");
         for suffix in ["w", "w2", "w4"] {
