@@ -6,10 +6,11 @@
   relative model) and the largest angle that residual turns over any window of 4 to 128 samples
   (|sum r| dt, mrad): the healthy disagreement a step must outgrow. A 0.05 rad/s step turns
   that angle in angle / 0.05 s (twice that where the healthy angle runs the other way);
-- the step cases (default: the four over 0.3 s at the built-in margins), 0.3 s after the onset:
+- the step cases (default: the two over 0.3 s at the built-in settings), 0.3 s after the onset:
   for the step's IMU axis and each mean window (W, W/2, W/4), the window mean, the mean at
   which the window would alarm (|m| / sqrt(ratio)) and the parts of its variance: the white
-  standard error and the margined common and own disagreement (sqrt(k E_w), sqrt(k O_i)).
+  standard error and the common and own disagreement under the margin k (sqrt(c E_w),
+  sqrt(O_i); mimu_core::fault).
 
 Usage: python3 bench/fault/trace.py [RUN:ONSET_S:AXIS ...]   (after `cargo build --release`)
 """
@@ -25,8 +26,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import margins as M  # noqa: E402
 
 WINDOWS = ("w", "w2", "w4")
-MARGINS = (6.0, 18.0, 16.0)  # mimu_core::fault::MEAN_MARGINS
-SLOW = ["csl_wlk_run1:10:2", "talbot_ugv_run1:40:0", "csl_wlk_run1:30:2", "csl_wlk_run1:30:1"]
+MARGINS = (6.0, 12.0, 18.0)  # mimu_core::fault::MEAN_MARGINS
+SLOW = ["csl_wlk_run1:30:2", "csl_wlk_run1:10:2"]
 
 
 def traced(files, calib, work, tag):

@@ -166,7 +166,7 @@ fn fault_margins_are_checked_and_the_default_is_the_library_s() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(!o.status.success() && err.contains(says), "{bad}: {err}");
     }
-    let o = fuse(&log, &calib, &["--fault-margins", "6,18,16", "-o", out_s]);
+    let o = fuse(&log, &calib, &["--fault-margins", "6,12,18", "-o", out_s]);
     assert!(
         !o.status.success(),
         "--fault-margins without --fault-tolerant"

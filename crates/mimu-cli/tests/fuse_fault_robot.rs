@@ -16,8 +16,8 @@
 //! - the step, the hardest of them (0.05 rad/s against healthy disagreements of window means up
 //!   to 0.03 rad/s in the driving run's vibration), on each axis at 20 onsets (talbot every 5 s
 //!   from 5 to 65 s, csl every 5 s from 5 to 35 s; 60 cases): never a healthy IMU excluded,
-//!   every case within 0.6 s, at least 90 % within 0.3 s and 90 % classified `step` (measured:
-//!   see the test's output);
+//!   every case within 0.4 s, at least 95 % within 0.3 s and 90 % classified `step` (measured:
+//!   58 within 0.3 s, the worst after 0.336 s; see the test's output);
 //! - a slow drift (0.01 rad/s per second) is excluded before it reaches 0.02 rad/s, on both
 //!   runs (the learnt own disagreement must not follow it);
 //! - every 4-IMU subset of both healthy runs (10 more arrays) logs no exclusion either.
@@ -308,7 +308,7 @@ fn step_at_many_onsets() {
                 );
                 steps += usize::from(first.3 == "step");
                 assert!(
-                    (-1e-6..=0.6).contains(&latency),
+                    (-1e-6..=0.4).contains(&latency),
                     "{run} axis {axis} at {onset_s} s: excluded after {latency} s"
                 );
                 latencies.push(latency);
@@ -323,7 +323,7 @@ fn step_at_many_onsets() {
     );
     assert_eq!(latencies.len(), 60);
     assert!(
-        fast * 100 >= 90 * latencies.len(),
+        fast * 100 >= 95 * latencies.len(),
         "{fast} of {}",
         latencies.len()
     );

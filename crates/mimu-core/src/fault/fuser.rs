@@ -389,6 +389,10 @@ pub struct FaultTolerantFuser<T, const S: usize, const W: usize> {
     lambda: T,
     /// The smoothing gain of each sensor's own disagreement of window means per frame.
     own_gain: T,
+    /// The share of E_a in the mean test's variance ([`FaultConfig::mean_common_share`]).
+    common_share: T,
+    /// The weight of E_w under the margin ([`FaultConfig::window_common_weight`]).
+    window_weight: T,
 }
 
 impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
@@ -461,6 +465,8 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             p0: lit(cfg.relative_prior * cfg.relative_prior),
             lambda: lit(1.0 - 1.0 / (cfg.relative_memory_s * cfg.rate_hz).max(1.0)),
             own_gain: lit(1.0 / (OWN_MEMORY_S * cfg.rate_hz).max(1.0)),
+            common_share: lit(cfg.mean_common_share),
+            window_weight: lit(cfg.window_common_weight),
         })
     }
 
@@ -569,6 +575,12 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             kind,
             variance: to_f64(self.ch[i][a].r_eff),
         });
+    }
+
+    /// The common disagreement of window means of window `j` on axis `a` as the mean test
+    /// weighs it, `c E_w` ([`FaultConfig::window_common_weight`]).
+    fn e_w(&self, j: usize, a: usize) -> T {
+        self.window_common[j][a] * self.window_weight
     }
 
     /// The variance V_i of channel `c` of axis `a` in `slot`: its own R_i plus the common
@@ -764,7 +776,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         }
         for a in 0..3 {
             self.extra[a][slot] = self.common[a] + self.tau2_rate2 * d2;
-            self.common_at[a][slot] = self.common[a];
+            self.common_at[a][slot] = self.common[a] * self.common_share;
         }
     }
 
@@ -835,7 +847,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         // 4. statistical tests: exclude at most the worst included sensor
         let half = W / 2;
         self.update_window_common(a);
-        let e_w: [T; MEAN_WINDOWS] = core::array::from_fn(|j| self.window_common[j][a]);
+        let e_w: [T; MEAN_WINDOWS] = core::array::from_fn(|j| self.e_w(j, a));
         if self.filled + 1 >= W {
             // the worst alarming sensor, and whether its mean test raised the alarm
             let mut worst: Option<(usize, T, bool)> = None;

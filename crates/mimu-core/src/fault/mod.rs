@@ -94,12 +94,20 @@
 //!
 //! The mean test, over three windows L = W, W/2 and W/4 (a shorter one reaches a step's full
 //! size sooner, a longer one averages more disagreement away), with the per-sample variance
-//! without the stamp term, `V'_i = R_i + E_a`, `q'_i = 1 / sqrt(V'_i + V'_-i)`:
+//! without the stamp term and with a share beta of E_a, `V'_i = R_i + beta E_a`,
+//! `q'_i = 1 / sqrt(V'_i + V'_-i)`:
 //!
 //! ```text
 //! m_i,L = sum r q'^2 / sum q'^2            the weighted mean residual of the window
-//! T_mean,L = m_i,L^2 / (1 / sum q'^2 + k_L max(E_w,L, O_i,L))  ~ chi2(1)
+//! T_mean,L = m_i,L^2 / (1 / sum q'^2 + k_L max(c E_w,L, O_i,L))  ~ chi2(1)
 //! ```
+//!
+//! beta ([`FaultConfig::mean_common_share`], 0.35) because E_a is mostly vibration, which
+//! averages out within a window: counted whole, as before, it made the white standard error of
+//! W/4 on the driving run 0.011 rad/s, a fifth of the 0.05 rad/s step. c
+//! ([`FaultConfig::window_common_weight`], 0.35) because E_w, the spread of the sensors'
+//! window means, grows during a fault (the faulty sensor pulls the others' leave-one-out means
+//! unequally, through their relative models) while O_i, learnt slowly, does not.
 //!
 //! - E_w,L, the common disagreement of window means: the squared robust spread of the
 //!   included sensors' window means (`(1.4826 MAD)^2 c_m`, at least 3 sensors), smoothed with
@@ -113,12 +121,12 @@
 //!   variance, as before, let O_i grow by 6 % per frame: a drift of 0.01 rad/s per s on the
 //!   driving run was learnt until it reached 0.10 rad/s; now it is excluded at 0.013 rad/s.)
 //! - k_L, the margin for window means heavier-tailed than normal
-//!   ([`FaultConfig::mean_margins`]): by default 6 for W, 18 for W/2 and 16 for W/4, the
+//!   ([`FaultConfig::mean_margins`]): by default 6 for W, 12 for W/2 and 18 for W/4, above the
 //!   smallest values at which both healthy robot runs, all ten of their 4-IMU subsets and the
-//!   60 step cases of the robot tests exclude no healthy IMU (5, 16 and 13 do: the driving
-//!   run's mounts flex, imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at 31.5 and 51 s),
-//!   W/4 with a seventh more (`bench/fault/run.sh` measures any set). At the robot logs' 100
-//!   Hz, W/4 is 0.16 s.
+//!   60 step cases of the robot tests exclude no healthy IMU (5, 8 and 16; 4, 7 and 15 exclude
+//!   one: the driving run's mounts flex, imu4 and imu5 depart by up to 0.03 rad/s for 50 ms at
+//!   31.6-31.8 and 51 s; `bench/fault/run.sh` measures any set). At the robot logs' 100 Hz,
+//!   W/4 is 0.16 s.
 //!
 //! What limits a step's detection on the robot logs is this variance model, not the data
 //! (measured with [`FaultTolerantFuser::trace`], `mimu fuse --fault-trace`,
@@ -126,8 +134,10 @@
 //! any window of 4 to 128 samples, turns at most 4 mrad for imu3 (3.3-10.8 mrad for the
 //! others), which a 0.05 rad/s step outgrows in 0.08-0.16 s; but 0.3 s after the slowest
 //! onsets the windows W/2 and W/4 alarm only at 1.4-3.1 times the step, through the white
-//! standard error (with E_a) on the driving run and k_L E_w on the walking run. Measured over
-//! 60 step onsets: 56 excluded within 0.3 s, the slowest after 0.47 s.
+//! standard error (with E_a) on the driving run and k_L E_w on the walking run, as they were
+//! counted before beta and c (56 of 60 step onsets excluded within 0.3 s, the slowest after
+//! 0.47 s). With beta = c = 0.35 and the margins above: 58 within 0.3 s, the slowest after
+//! 0.336 s.
 //!
 //! An alarm is raised when a statistic of an included sensor exceeds its upper quantile at the
 //! per-sample false-alarm probability `p_fa` ([`FaultConfig::false_alarm_probability`]; each
@@ -322,12 +332,26 @@ impl FaultEvent {
 /// ([`FaultConfig::mean_margins`]), `k_L` for the windows W, W/2 and W/4: real window means
 /// are heavier-tailed than normal. Measured on the robot logs with `bench/fault/run.sh`
 /// (both healthy runs, their ten 4-IMU subsets, and the 60 step onsets of the robot tests,
-/// where no healthy IMU may be excluded): W needs 6 (5 excludes a healthy IMU at 31.9 s in a
-/// subset), W/2 18 (16 excludes one in a step case), W/4 14 (13 excludes one at 31.6 s in a
-/// subset); 16 keeps W/4 a seventh above that. Larger margins cost more than step latency: at
-/// 7/21/16 a drift of 0.01 rad/s per s on the driving run is learnt as the sensor's own
-/// disagreement until it reaches 0.10 rad/s, against 0.013 rad/s here.
-pub const MEAN_MARGINS: [f64; 3] = [6.0, 18.0, 16.0];
+/// where no healthy IMU may be excluded), with [`MEAN_COMMON_SHARE`] and
+/// [`WINDOW_COMMON_WEIGHT`]: W needs 5 (4 excludes imu5 at 31.7 s in a subset), W/2 8 (7
+/// excludes imu4 at 51.0 s), W/4 16 (15 excludes imu5 at 31.6 s in a subset); 6, 12 and 18
+/// keep each above that. The steps do not need them lower: at 6/8/16 and 6/12/16, 59 of 60
+/// are excluded within 0.3 s, at 6/12/18 58. (Before beta and c the margins were 6/18/16.)
+pub const MEAN_MARGINS: [f64; 3] = [6.0, 12.0, 18.0];
+
+/// The default share beta of the per-sample common disagreement E_a in the mean test's
+/// variance ([`FaultConfig::mean_common_share`]) and the default weight c of the common
+/// disagreement of window means E_w ([`FaultConfig::window_common_weight`]). Measured on the
+/// robot logs with `bench/fault/run.sh` (the same cases as [`MEAN_MARGINS`]), at the margins
+/// 6/18/16 of that time: with both at 1 (the model before) 56 of the 60 step onsets are
+/// excluded within 0.3 s, the worst after 0.467 s; at 0.35 and 0.35, 58, the worst after
+/// 0.317 s, and still no healthy IMU. c = 0.3 excludes one (imu5 at 31.6 s in a step case);
+/// beta = 0 lets E_w, then the only term for the common disagreement, follow the fault (55 of
+/// 60, the worst after 0.625 s).
+pub const MEAN_COMMON_SHARE: f64 = 0.35;
+
+/// See [`MEAN_COMMON_SHARE`].
+pub const WINDOW_COMMON_WEIGHT: f64 = 0.35;
 
 /// Whether `k` can be a mean-test margin ([`FaultConfig::mean_margins`]): finite and at least 0.
 pub fn valid_margin(k: f64) -> bool {
@@ -382,6 +406,13 @@ pub struct FaultConfig {
     /// disagrees more in motion may need larger ones, at the cost of slower step and drift
     /// detection).
     pub mean_margins: [f64; 3],
+    /// The share of the per-sample common disagreement E_a in the mean test's per-sample
+    /// variance, `V'_i = R_i + beta E_a` (0..=1, default [`MEAN_COMMON_SHARE`]): E_a is mostly
+    /// vibration, which averages out within a window.
+    pub mean_common_share: f64,
+    /// The weight of the common disagreement of window means E_w against the sensor's own
+    /// O_i under the margin, `k_L max(c E_w, O_i)` (0..=1, default [`WINDOW_COMMON_WEIGHT`]).
+    pub window_common_weight: f64,
 }
 
 impl FaultConfig {
@@ -412,10 +443,26 @@ impl FaultConfig {
             relative_prior: 0.03,
             relative_memory_s: 300.0,
             mean_margins: MEAN_MARGINS,
+            mean_common_share: MEAN_COMMON_SHARE,
+            window_common_weight: WINDOW_COMMON_WEIGHT,
         }
     }
 
     /// Checks every field's range.
+    ///
+    /// ```
+    /// use mimu_core::fault::{FaultConfig, FaultError};
+    /// let mut cfg = FaultConfig::new(100.0);
+    /// assert!(cfg.validate().is_ok());
+    /// cfg.mean_common_share = 1.5;
+    /// assert_eq!(cfg.validate(), Err(FaultError::InvalidConfig { field: "mean_common_share" }));
+    /// cfg.mean_common_share = 0.0;
+    /// cfg.window_common_weight = f64::NAN;
+    /// assert_eq!(cfg.validate(), Err(FaultError::InvalidConfig { field: "window_common_weight" }));
+    /// cfg.window_common_weight = 1.0;
+    /// cfg.mean_margins[1] = -1.0;
+    /// assert_eq!(cfg.validate(), Err(FaultError::InvalidConfig { field: "mean_margins" }));
+    /// ```
     pub fn validate(&self) -> Result<(), FaultError> {
         let bad = |field: &'static str| Err(FaultError::InvalidConfig { field });
         if !(self.rate_hz.is_finite() && self.rate_hz > 0.0) {
@@ -464,6 +511,12 @@ impl FaultConfig {
         }
         if !self.mean_margins.into_iter().all(valid_margin) {
             return bad("mean_margins");
+        }
+        if !(0.0..=1.0).contains(&self.mean_common_share) {
+            return bad("mean_common_share");
+        }
+        if !(0.0..=1.0).contains(&self.window_common_weight) {
+            return bad("window_common_weight");
         }
         Ok(())
     }
