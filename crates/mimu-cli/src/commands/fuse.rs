@@ -256,11 +256,13 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     )?;
     // before the horizon check reads the log with this calibration
     mimu::methods::check_imu_count(&calib, &args.calib, meta.imu_count)?;
+    // the log's own rate where it has stamps, else the calibration's
+    let rate_hz = rate.map_or(calib.rate_hz, |r| r.hz());
     let config = PipelineConfig {
         method: args.method,
         filter: PolyConfig {
             order: args.order,
-            horizon: horizon(&args, rate.map_or(calib.rate_hz, |r| r.hz()))?,
+            horizon: horizon(&args, rate_hz)?,
             shift: args.shift,
         },
         kalman: args.kalman.tuning(),
@@ -268,7 +270,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         log_rate_hz: rate.map(|r| r.hz()),
         // readings interpolated onto a common grid from unaligned stamps (STAMP_ERROR_PERIODS)
         stamp_error_s: if meta.interpolated {
-            STAMP_ERROR_PERIODS / rate.map_or(calib.rate_hz, |r| r.hz())
+            STAMP_ERROR_PERIODS / rate_hz
         } else {
             0.0
         },
@@ -278,23 +280,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let mut pipeline = Pipeline::new(&calib, meta.imu_count, meta.gyro_unit, &config)
         .with_context(|| args.calib.display().to_string())?;
-    let mut accel = accel_stage(&args, &calib, &meta, rate.map_or(calib.rate_hz, |r| r.hz()))?;
+    let mut accel = accel_stage(&args, &calib, &meta, rate_hz)?;
     let unit = meta.gyro_unit;
     let mut events = match args.fault_tolerant {
-        true => Some(EventLog::create(
-            args.events.as_deref(),
-            rate.map_or(calib.rate_hz, |r| r.hz()),
-            unit,
-        )?),
+        true => Some(EventLog::create(args.events.as_deref(), rate_hz, unit)?),
         false => None,
     };
     let mut trace = match &args.fault_trace {
-        Some(p) => Some(TraceLog::create(
-            p,
-            rate.map_or(calib.rate_hz, |r| r.hz()),
-            unit,
-            config.fault_margins,
-        )?),
+        Some(p) => Some(TraceLog::create(p, rate_hz, unit, config.fault_margins)?),
         None => None,
     };
     let mut out = CsvWriter::create(&args.output)?;

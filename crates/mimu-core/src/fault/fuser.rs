@@ -577,6 +577,15 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         });
     }
 
+    /// The variance test's statistic of channel `c` over its threshold, `sum u^2 / chi2_n(p_fa)`
+    /// over its n residuals (NaN without any).
+    fn variance_ratio(&self, c: &Channel<T, W>) -> T {
+        match c.n_u {
+            0 => T::nan(),
+            n => c.sum_u2 / self.thr_var[n - 1],
+        }
+    }
+
     /// The common disagreement of window means of window `j` on axis `a` as the mean test
     /// weighs it, `c E_w` ([`FaultConfig::window_common_weight`]).
     fn e_w(&self, j: usize, a: usize) -> T {
@@ -861,9 +870,8 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                 if c.n_u < half {
                     continue;
                 }
-                let nu = c.n_u;
                 let by_mean = c.t_mean(&e_w) / self.thr_mean;
-                let ratio = by_mean.max(c.sum_u2 / self.thr_var[nu - 1]);
+                let ratio = by_mean.max(self.variance_ratio(c));
                 if ratio > T::one() {
                     if worst.is_none_or(|(_, r, _)| ratio > r) {
                         worst = Some((i, ratio, by_mean >= ratio));

@@ -72,10 +72,6 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         }
         let c = &self.ch[sensor][axis];
         let newest = (self.head + W - 1) % W;
-        let variance_ratio = match c.n_u {
-            0 => f64::NAN,
-            n => to_f64(c.sum_u2 / self.thr_var[n - 1]),
-        };
         let windows = core::array::from_fn(|j| {
             let w = &c.mw[j];
             let e_w = self.e_w(j, axis);
@@ -90,7 +86,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         Some(ChannelTrace {
             included: c.included,
             residual: to_f64(c.r(newest)),
-            variance_ratio,
+            variance_ratio: to_f64(self.variance_ratio(c)),
             windows,
         })
     }
