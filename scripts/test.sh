@@ -8,8 +8,14 @@ cd "$(dirname "$0")/.."
 root=$(pwd)
 
 say() { printf '\n==> %s\n' "$*"; }
+target=${CARGO_TARGET_DIR:-$root/target}
+# Free disk where the builds go, printed at the start and the end (a run needs about 2.5 GB:
+# the workspace's builds, the firmware's and the Python package's, and the virtual environment).
+free_disk() { df -Pm "$root" | awk 'NR == 2 { print $4 " MB free on " $6 }'; }
+# The debug profile only serves clippy here: no incremental caches (a few hundred MB).
+export CARGO_INCREMENTAL=0
 
-say "installing what the tests need"
+say "installing what the tests need ($(free_disk))"
 rustup target add thumbv7m-none-eabi >/dev/null
 rustup component add clippy rustfmt >/dev/null 2>&1 || true
 if ! command -v qemu-system-arm >/dev/null 2>&1; then
@@ -28,6 +34,12 @@ cargo clippy --workspace --all-targets -- -D warnings
 say "cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
+# Nothing after this point reads the debug profile's output: where disk is short, drop it.
+if [ "$(df -Pm "$root" | awk 'NR == 2 { print $4 }')" -lt 4000 ] && [ -d "$target/debug" ]; then
+  say "less than 4 GB free: removing the debug profile's build ($target/debug)"
+  rm -rf "$target/debug"
+fi
+
 say "cargo test (workspace)"
 cargo test --workspace --release
 
@@ -40,4 +52,4 @@ for extra in scripts/test.d/*.sh; do
   bash "$extra"
 done
 
-say "all tests passed"
+say "all tests passed ($(free_disk))"
