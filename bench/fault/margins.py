@@ -8,7 +8,9 @@ with the Kalibr chain's rotations and noise densities. For each margin set it pr
   leaving one IMU out (each calibrated alike), and any healthy IMU excluded in a step case;
 - steps: a 0.05 rad/s bias step on imu3, each of its axes, onsets every 5 s (talbot 5-65 s, csl
   5-35 s: 60 cases): how many are excluded within 0.3 s, the median and worst latency, how many
-  are classified `step`, and the cases over 0.3 s;
+  are classified `step`, and the cases over 0.3 s; then the same at held-out onsets, 2.5 s
+  after the others' (talbot 2.5-67.5 s, csl 2.5-37.5 s: 66 cases), which were not looked at
+  when the built-in settings were chosen;
 - drifts: a drift on imu3's x axis of 0.005 and 0.01 rad/s per second (talbot from 20 s, csl from
   10 s): the offset it has reached when imu3 is excluded (rad/s).
 
@@ -27,6 +29,8 @@ MIMU = os.path.join(TARGET, "release", "mimu")
 DATA = os.path.join(ROOT, "tests", "data", "multi-imu-5-robot")
 CHAIN = os.path.join(DATA, "kalibr_imu_chain_000-imu.yaml")
 RUNS = {"talbot_ugv_run1": range(5, 66, 5), "csl_wlk_run1": range(5, 36, 5)}
+# step onsets between the tuning ones, for a check on data the settings were not chosen on
+HELD_OUT = {run: [o - 2.5 for o in onsets] + [onsets[-1] + 2.5] for run, onsets in RUNS.items()}
 DRIFT_ONSET_S = {"talbot_ugv_run1": 20.0, "csl_wlk_run1": 10.0}
 FAULTY = 2  # imu3
 STEP = 0.05  # rad/s
@@ -122,8 +126,8 @@ def measure(margins, work):
         first = min((e[2] for e in excl if e[0] == FAULTY), default=None)
         return case, None if first is None else slope * (first - onset)
 
-    cases = [(run, onset, axis) for run, onsets in RUNS.items() for onset in onsets
-             for axis in range(3)]
+    cases = [(run, onset, axis) for table in (RUNS, HELD_OUT) for run, onsets in table.items()
+             for onset in onsets for axis in range(3)]
     with cf.ThreadPoolExecutor(os.cpu_count() or 2) as pool:
         subsets = list(pool.map(subset, range(5)))
         steps = list(pool.map(step, cases))
@@ -133,6 +137,21 @@ def measure(margins, work):
     for (run, onset, axis), _, others in steps:
         healthy += [(run, f"step on axis {axis} at {onset} s", e) for e in others]
     return healthy, steps, drifts
+
+
+def report_steps(steps, where):
+    """The latency summary of the step cases `steps` and those over 0.3 s."""
+    lat = sorted(f[2] - c[1] for c, f, _ in steps if f)
+    missed = [c for c, f, _ in steps if not f]
+    fast = sum(x <= 0.3 for x in lat)
+    kinds = sum(1 for _, f, _ in steps if f and f[3] == "step")
+    print(f"  steps of {STEP} rad/s{where}: {len(lat)} of {len(steps)} excluded, {fast} within 0.3 s, "
+          f"median {lat[len(lat) // 2]:.3f} s, worst {lat[-1]:.3f} s, {kinds} classified step"
+          + (f", never excluded: {missed}" if missed else ""))
+    slow = sorted(((f[2] - c[1], c, f[3]) for c, f, _ in steps if f and f[2] - c[1] > 0.3),
+                  reverse=True)
+    for latency, (run, onset, axis), kind in slow:
+        print(f"    {run} at {onset:g} s, imu3 axis {axis}: {latency:.3f} s ({kind})")
 
 
 def main():
@@ -147,17 +166,10 @@ def main():
         print(f"  healthy IMUs excluded: {len(healthy)}")
         for run, where, (imu, axis, t_s, kind) in healthy[:10]:
             print(f"    {run} {where}: imu index {imu} {axis} at {t_s:.2f} s ({kind})")
-        lat = sorted(f[2] - c[1] for c, f, _ in steps if f)
-        missed = [c for c, f, _ in steps if not f]
-        fast = sum(x <= 0.3 for x in lat)
-        kinds = sum(1 for _, f, _ in steps if f and f[3] == "step")
-        print(f"  steps of {STEP} rad/s: {len(lat)} of {len(steps)} excluded, {fast} within 0.3 s, "
-              f"median {lat[len(lat) // 2]:.3f} s, worst {lat[-1]:.3f} s, {kinds} classified step"
-              + (f", never excluded: {missed}" if missed else ""))
-        slow = sorted(((f[2] - c[1], c, f[3]) for c, f, _ in steps if f and f[2] - c[1] > 0.3),
-                      reverse=True)
-        for latency, (run, onset, axis), kind in slow:
-            print(f"    {run} at {onset} s, imu3 axis {axis}: {latency:.3f} s ({kind})")
+        tuning = [s for s in steps if s[0][1] in RUNS[s[0][0]]]
+        held_out = [s for s in steps if s[0][1] not in RUNS[s[0][0]]]
+        report_steps(tuning, "")
+        report_steps(held_out, " at held-out onsets")
         for (run, slope), offset in drifts:
             got = "never excluded" if offset is None else f"excluded at {offset:.4f} rad/s"
             print(f"  drift of {slope} rad/s per s on {run} from {DRIFT_ONSET_S[run]:g} s: {got}")

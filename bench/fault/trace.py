@@ -6,7 +6,8 @@
   relative model) and the largest angle that residual turns over any window of 4 to 128 samples
   (|sum r| dt, mrad): the healthy disagreement a step must outgrow. A 0.05 rad/s step turns
   that angle in angle / 0.05 s (twice that where the healthy angle runs the other way);
-- the step cases (default: the two over 0.3 s at the built-in settings), 0.3 s after the onset:
+- the step cases (default: the one over 0.3 s at the built-in settings, a held-out onset, and
+  the slowest before each sensor's own mean was left out of its E_w), 0.3 s after the onset:
   for the step's IMU axis and each mean window (W, W/2, W/4), the window mean, the mean at
   which the window would alarm (|m| / sqrt(ratio)) and the parts of its variance: the white
   standard error and the common and own disagreement under the margin k (sqrt(c E_w),
@@ -26,8 +27,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import margins as M  # noqa: E402
 
 WINDOWS = ("w", "w2", "w4")
-MARGINS = (6.0, 12.0, 18.0)  # mimu_core::fault::MEAN_MARGINS
-SLOW = ["csl_wlk_run1:30:2", "csl_wlk_run1:10:2"]
+MARGINS = (6.0, 17.0, 18.0)  # mimu_core::fault::MEAN_MARGINS
+SLOW = ["talbot_ugv_run1:52.5:2", "csl_wlk_run1:30:2"]
 
 
 def traced(files, calib, work, tag):

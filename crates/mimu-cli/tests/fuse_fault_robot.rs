@@ -14,10 +14,12 @@
 //!   test asks that the fault-tolerant one is not larger (by 10 %) and that the output runs to
 //!   the end of the log;
 //! - the step, the hardest of them (0.05 rad/s against healthy disagreements of window means up
-//!   to 0.03 rad/s in the driving run's vibration), on each axis at 20 onsets (talbot every 5 s
-//!   from 5 to 65 s, csl every 5 s from 5 to 35 s; 60 cases): never a healthy IMU excluded,
-//!   every case within 0.4 s, at least 95 % within 0.3 s and 90 % classified `step` (measured:
-//!   58 within 0.3 s, the worst after 0.336 s; see the test's output);
+//!   to 0.03 rad/s in the driving run's vibration), on each axis at 42 onsets (talbot every 2.5 s
+//!   from 2.5 to 67.5 s, csl every 2.5 s from 2.5 to 37.5 s; 126 cases): never a healthy IMU
+//!   excluded; at the 60 onsets every 5 s, on which the built-in settings were chosen, each
+//!   within 0.3 s; at the 66 held-out onsets between them, all within 0.4 s and at least 95 %
+//!   within 0.3 s; 90 % classified `step` (measured: all 60 within 0.3 s, the worst after
+//!   0.291 s; 65 of 66 held-out, the worst after 0.321 s; see the test's output);
 //! - a slow drift (0.01 rad/s per second) is excluded before it reaches 0.02 rad/s, on both
 //!   runs (the learnt own disagreement must not follow it);
 //! - every 4-IMU subset of both healthy runs (10 more arrays) logs no exclusion either.
@@ -282,17 +284,23 @@ fn csl_wlk_run1_healthy_and_with_injected_faults() {
     run(RUNS[1], 20.0);
 }
 
-/// The step on each axis of imu3 at 20 onsets over both runs: no healthy IMU excluded, every
-/// case within 0.6 s, at least 90 % within 0.3 s and 90 % classified `step`.
+/// The 0.05 rad/s step on each axis of imu3 at onsets every 2.5 s over both runs (126 cases):
+/// no healthy IMU excluded in any. At the onsets every 5 s (60 cases, those `bench/fault/run.sh`
+/// chose the built-in settings on) each is excluded within 0.3 s; at the 66 held-out onsets
+/// between them, at least 95 % within 0.3 s and all within 0.4 s; at least 90 % of all are
+/// classified `step`.
 #[test]
 fn step_at_many_onsets() {
     let (data, dir, calib) = calibrated("step-onsets");
-    let (mut latencies, mut steps) = (Vec::new(), 0usize);
-    for (run, onsets) in [(RUNS[0], 5..=65), (RUNS[1], 5..=35)] {
+    let (mut tuning, mut held_out, mut steps) = (Vec::new(), Vec::new(), 0usize);
+    for (run, last_s) in [(RUNS[0], 67.5), (RUNS[1], 37.5)] {
         let imus = robot_imus(&data, run);
         let (healthy, _) = fuse(&imus, &calib, true, &dir.join("healthy.csv"));
         let t0 = healthy[0][0];
-        for onset_s in onsets.step_by(5).map(f64::from) {
+        let onsets = (1..)
+            .map(|k| 2.5 * f64::from(k))
+            .take_while(|&o| o <= last_s);
+        for onset_s in onsets {
             for axis in 0..3 {
                 let faulty = with_fault(&imus, &dir, Fault::Step(axis), t0, onset_s);
                 let (_, excl) = fuse(&faulty, &calib, true, &dir.join("step.csv"));
@@ -307,30 +315,34 @@ fn step_at_many_onsets() {
                     first.1, first.3
                 );
                 steps += usize::from(first.3 == "step");
+                let (bound, set) = match onset_s % 5.0 == 0.0 {
+                    true => (0.3, &mut tuning),
+                    false => (0.4, &mut held_out),
+                };
                 assert!(
-                    (-1e-6..=0.4).contains(&latency),
+                    (-1e-6..=bound).contains(&latency),
                     "{run} axis {axis} at {onset_s} s: excluded after {latency} s"
                 );
-                latencies.push(latency);
+                set.push(latency);
             }
         }
     }
-    let fast = latencies.iter().filter(|&&l| l <= 0.3).count();
-    let worst = latencies.iter().copied().fold(0.0, f64::max);
+    let worst = |l: &[f64]| l.iter().copied().fold(0.0, f64::max);
+    let fast = held_out.iter().filter(|&&l| l <= 0.3).count();
     println!(
-        "{fast} of {} steps excluded within 0.3 s, the worst after {worst:.3} s; {steps} classified step",
-        latencies.len()
+        "tuning onsets: {} steps, all within 0.3 s, the worst after {:.3} s; held-out onsets: {fast} of {} within 0.3 s, the worst after {:.3} s; {steps} classified step",
+        tuning.len(),
+        worst(&tuning),
+        held_out.len(),
+        worst(&held_out)
     );
-    assert_eq!(latencies.len(), 60);
+    assert_eq!((tuning.len(), held_out.len()), (60, 66));
     assert!(
-        fast * 100 >= 95 * latencies.len(),
+        fast * 100 >= 95 * held_out.len(),
         "{fast} of {}",
-        latencies.len()
+        held_out.len()
     );
-    assert!(
-        steps * 100 >= 90 * latencies.len(),
-        "{steps} of 60 classified step"
-    );
+    assert!(steps * 100 >= 90 * 126, "{steps} of 126 classified step");
     let _ = std::fs::remove_dir_all(&dir);
 }
 

@@ -150,7 +150,7 @@ pub struct Args {
     #[arg(long, requires = "fault_tolerant", value_name = "PATH")]
     pub fault_trace: Option<PathBuf>,
     /// With --fault-tolerant: the mean test's margins on the disagreement of window means for
-    /// the windows W, W/2 and W/4 (default 6,12,18, measured on the 5-IMU robot logs; larger:
+    /// the windows W, W/2 and W/4 (default 6,17,18, measured on the 5-IMU robot logs; larger:
     /// fewer false exclusions on an array that disagrees more in motion, slower detection of
     /// steps and drifts). `bench/fault/run.sh` measures a set on the robot logs.
     #[arg(long, requires = "fault_tolerant", value_name = "W,W2,W4", value_parser = parse_margins)]

@@ -371,9 +371,9 @@ pub struct FaultTolerantFuser<T, const S: usize, const W: usize> {
     /// The common disagreement variance E_a per axis as of each slot (the mean test's term).
     common_at: [[T; W]; 3],
     /// The smoothed squared robust spread of the included sensors' window means per axis.
-    window_spread2: [[T; 3]; MEAN_WINDOWS],
+    window_spread2: [[[T; S]; 3]; MEAN_WINDOWS],
     /// The common disagreement of window means E_w per mean window and axis.
-    window_common: [[T; 3]; MEAN_WINDOWS],
+    window_common: [[[T; S]; 3]; MEAN_WINDOWS],
     /// The smoothed squared robust spread of the corrected readings per axis.
     spread2: [T; 3],
     /// The common disagreement variance E_a per axis.
@@ -445,8 +445,8 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             extra: [[T::zero(); W]; 3],
             common_at: [[T::zero(); W]; 3],
             spread2: [T::nan(); 3],
-            window_spread2: [[T::nan(); 3]; MEAN_WINDOWS],
-            window_common: [[T::zero(); 3]; MEAN_WINDOWS],
+            window_spread2: [[[T::nan(); S]; 3]; MEAN_WINDOWS],
+            window_common: [[[T::zero(); S]; 3]; MEAN_WINDOWS],
             common: [T::zero(); 3],
             z_prev: [T::nan(); 3],
             rel: [Relative {
@@ -588,8 +588,8 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
 
     /// The common disagreement of window means of window `j` on axis `a` as the mean test
     /// weighs it, `c E_w` ([`FaultConfig::window_common_weight`]).
-    fn e_w(&self, j: usize, a: usize) -> T {
-        self.window_common[j][a] * self.window_weight
+    fn e_w(&self, j: usize, a: usize, i: usize) -> T {
+        self.window_common[j][a][i] * self.window_weight
     }
 
     /// The variance V_i of channel `c` of axis `a` in `slot`: its own R_i plus the common
@@ -856,7 +856,6 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         // 4. statistical tests: exclude at most the worst included sensor
         let half = W / 2;
         self.update_window_common(a);
-        let e_w: [T; MEAN_WINDOWS] = core::array::from_fn(|j| self.e_w(j, a));
         if self.filled + 1 >= W {
             // the worst alarming sensor, and whether its mean test raised the alarm
             let mut worst: Option<(usize, T, bool)> = None;
@@ -870,6 +869,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
                 if c.n_u < half {
                     continue;
                 }
+                let e_w: [T; MEAN_WINDOWS] = core::array::from_fn(|j| self.e_w(j, a, i));
                 let by_mean = c.t_mean(&e_w) / self.thr_mean;
                 let ratio = by_mean.max(self.variance_ratio(c));
                 if ratio > T::one() {
@@ -915,7 +915,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
             let clean = gross[i].is_none()
                 && usable[i]
                 && nu >= half
-                && c.t_mean(&e_w) < self.lo_mean
+                && c.t_mean(&core::array::from_fn(|j| self.e_w(j, a, i))) < self.lo_mean
                 && c.sum_u2 < self.lo_var[nu - 1];
             let c = &mut self.ch[i][a];
             c.clean = if clean { c.clean.saturating_add(1) } else { 0 };
@@ -1005,31 +1005,38 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         }
     }
 
-    /// The common disagreement of window means E_w of axis `a`: the squared robust spread of
-    /// the included sensors' weighted window means `m_j` (at least 3 with half a window of
-    /// residuals), smoothed, minus twice their mean squared standard error (never below 0).
+    /// The common disagreement of window means E_w of axis `a`, per tested sensor: the squared
+    /// robust spread of the included sensors' weighted window means `m_j` (at least 3 with half
+    /// a window of residuals), smoothed, minus twice their mean squared standard error (never
+    /// below 0). Where [`OWN_OUT_SENSORS`] or more means are there, each sensor's E_w leaves its
+    /// own mean out: a faulty sensor's mean would widen the allowance it is tested against.
     fn update_window_common(&mut self, a: usize) {
+        let g: T = lit(WINDOW_GAIN);
         for j in 0..MEAN_WINDOWS {
-            let mut v = [T::zero(); S];
-            let (mut m, mut se2) = (0usize, T::zero());
-            for c in self.ch[..self.n].iter().map(|c| &c[a]) {
+            let (mut means, mut se2, mut who) = ([T::zero(); S], [T::zero(); S], [0usize; S]);
+            let mut m = 0usize;
+            for (i, c) in self.ch[..self.n].iter().map(|c| &c[a]).enumerate() {
                 let w = &c.mw[j];
                 if c.included && c.n_u >= W / 2 && w.sq > T::zero() {
-                    v[m] = w.mean();
-                    se2 = se2 + w.sq.recip();
+                    (means[m], se2[m], who[m]) = (w.mean(), w.sq.recip(), i);
                     m += 1;
                 }
             }
             if m < 3 {
                 continue;
             }
-            let floor = lit::<T>(COMMON_FLOOR) * se2 / count::<T>(m);
-            self.window_common[j][a] = smoothed_spread(
-                &mut v[..m],
-                &mut self.window_spread2[j][a],
-                lit(WINDOW_GAIN),
-                floor,
-            );
+            let all = window_spread::<T, S>(&means[..m], &se2[..m], None);
+            for t in 0..self.n {
+                let own = who[..m].iter().position(|&i| i == t);
+                let (s2, floor) = match own {
+                    Some(k) if m >= OWN_OUT_SENSORS => {
+                        window_spread::<T, S>(&means[..m], &se2[..m], Some(k))
+                    }
+                    _ => all,
+                };
+                self.window_common[j][a][t] =
+                    smooth(&mut self.window_spread2[j][a][t], s2, g, floor);
+            }
         }
     }
 
@@ -1270,6 +1277,10 @@ const OWN_MEMORY_S: f64 = 10.0;
 /// Gain of the exponential smoothing of the squared spread of window means per frame.
 const WINDOW_GAIN: f64 = 0.125;
 
+/// From this many window means on, a sensor's E_w is the spread of the others' (at least 4:
+/// the MAD of 3 values is too unsteady to set an allowance by); below it, of all of them.
+pub(crate) const OWN_OUT_SENSORS: usize = 5;
+
 /// `1 / E[(1.4826 MAD_m)^2]` for m standard normal values: makes the squared MAD of m sensors
 /// an unbiased variance estimate. Monte Carlo, 4e5 draws per m (seeded); m >= 10 uses 1 (the
 /// asymptotic consistency, off by under 4 %).
@@ -1310,22 +1321,46 @@ fn median<T: Real>(v: &mut [T]) -> T {
     }
 }
 
-/// One step of a smoothed robust spread: `e <- e + g (s2 - e)` (the first value taken as it
-/// is) with `s2 = (1.4826 MAD)^2 c_m` of the m values `v` (reordered); returns `e - floor`,
-/// never below 0.
+/// One step of a smoothed robust spread of the m values `v` (reordered): [`smooth`] of
+/// [`robust_spread2`].
 fn smoothed_spread<T: Real>(v: &mut [T], e: &mut T, g: T, floor: T) -> T {
+    let s2 = robust_spread2(v);
+    smooth(e, s2, g, floor)
+}
+
+/// The squared robust spread `(1.4826 MAD)^2 c_m` of the m values `v` (reordered), an unbiased
+/// variance estimate for normal values.
+fn robust_spread2<T: Real>(v: &mut [T]) -> T {
     let med = median(v);
     for x in v.iter_mut() {
         *x = (*x - med).abs();
     }
     let mad = median(v) * lit(1.482_602_218_505_602);
-    let s2 = mad * mad * lit(mad2_consistency(v.len()));
+    mad * mad * lit(mad2_consistency(v.len()))
+}
+
+/// Exponential smoothing of a squared spread, `e <- e + g (s2 - e)` (the first value taken as
+/// it is); returns `e - floor`, never below 0.
+fn smooth<T: Real>(e: &mut T, s2: T, g: T, floor: T) -> T {
     *e = if e.is_finite() {
         *e + g * (s2 - *e)
     } else {
         s2
     };
     (*e - floor).max(T::zero())
+}
+
+/// The squared robust spread of window means `means` (standard errors squared `se2`), without
+/// the one at `leave` if given, and its floor: twice the mean squared standard error.
+fn window_spread<T: Real, const S: usize>(means: &[T], se2: &[T], leave: Option<usize>) -> (T, T) {
+    let (mut v, mut m, mut se2_sum) = ([T::zero(); S], 0usize, T::zero());
+    for (k, (&x, &e)) in means.iter().zip(se2).enumerate() {
+        if Some(k) != leave {
+            (v[m], m, se2_sum) = (x, m + 1, se2_sum + e);
+        }
+    }
+    let floor = lit::<T>(COMMON_FLOOR) * se2_sum / count::<T>(m);
+    (robust_spread2(&mut v[..m]), floor)
 }
 
 /// Whether `kind` is a raw fault (dead, saturation, stuck), found without comparison.
@@ -1341,5 +1376,28 @@ impl<'a, T: Real, const S: usize, const W: usize>
 {
     fn process(&mut self, x: SensorFrame<'a, T>) -> Result<Fused<T>, FuseError> {
         self.process_frame(x.rates, x.valid)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A sensor's own window mean, far from the others', leaves the spread it is tested
+    /// against as the others' alone, floor included; counted, it widens it.
+    #[test]
+    fn own_window_mean_left_out_of_the_spread() {
+        let means = [0.001, -0.002, 0.0015, 0.0, -0.05];
+        let se2 = [1e-8, 2e-8, 1e-8, 2e-8, 9e-8];
+        let (with_own, floor_all) = window_spread::<f64, 5>(&means, &se2, None);
+        let (without, floor) = window_spread::<f64, 5>(&means, &se2, Some(4));
+        let (others, others_floor) = window_spread::<f64, 5>(&means[..4], &se2[..4], None);
+        assert_eq!((without, floor), (others, others_floor));
+        assert!(with_own > 1.5 * without, "{with_own} {without}");
+        assert!((floor - 2.0 * 1.5e-8).abs() < 1e-20 && floor_all > floor);
+        // the four others: median 0.0005, deviations 0.0005, 0.0025, 0.001, 0.0005, so the
+        // MAD is 0.00075; times 1.4826, squared, times c_4
+        let mad = 0.000_75 * 1.482_602_218_505_602;
+        assert!((without - mad * mad * 1.397).abs() < 1e-15, "{without}");
     }
 }

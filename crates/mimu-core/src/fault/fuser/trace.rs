@@ -13,8 +13,9 @@ pub struct WindowTrace {
     pub mean: f64,
     /// Its standard error for white residuals, `sqrt(1 / sum q'^2)` \[input unit\].
     pub std_error: f64,
-    /// The common disagreement of window means as the test weighs it, `sqrt(c E_w)` \[input
-    /// unit\] ([`crate::fault::FaultConfig::window_common_weight`]).
+    /// The common disagreement of window means as the test of this sensor weighs it,
+    /// `sqrt(c E_w)` \[input unit\] (from 5 window means on, without this sensor's own;
+    /// [`crate::fault::FaultConfig::window_common_weight`]).
     pub common: f64,
     /// The sensor's own learnt disagreement of window means, `sqrt(O_i)` \[input unit\].
     pub own: f64,
@@ -74,7 +75,7 @@ impl<T: Real, const S: usize, const W: usize> FaultTolerantFuser<T, S, W> {
         let newest = (self.head + W - 1) % W;
         let windows = core::array::from_fn(|j| {
             let w = &c.mw[j];
-            let e_w = self.e_w(j, axis);
+            let e_w = self.e_w(j, axis, sensor);
             WindowTrace {
                 mean: to_f64(w.mean()),
                 std_error: to_f64(w.sq.recip().sqrt()),
