@@ -110,7 +110,8 @@ impl TraceLog {
         out.line(&format!(
             "# mimu fuse --fault-tolerant trace; t_s in s from the first frame; residual, mean, \
              se, common and own in {unit}; ratio = mean^2 / (se^2 + k max(common, own)^2) over \
-             its alarm threshold, k = {},{},{} for W,W2,W4; ratios alarm above 1 \
+             its alarm threshold, k = {},{},{} for W,W2,W4; ratios alarm above 1; common = \
+             sqrt(c E_w) as this IMU is tested (from 5 IMUs on without its own window mean) \
              (mimu_core::fault)",
             margins[0], margins[1], margins[2]
         ))?;
