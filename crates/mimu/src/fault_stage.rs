@@ -3,12 +3,12 @@
 //! caller to report.
 use mimu_core::calib::SensorCalib;
 use mimu_core::fault::{ChannelTrace, FaultAction, FaultConfig, FaultEvent, FaultTolerantFuser};
-use mimu_core::ufir::{PolyConfig, PolyUfirVec};
+use mimu_core::ufir::PolyUfirVec;
 use mimu_io::GyroUnit;
 
 use crate::error::{Error, Result, fail};
 use crate::methods::MAX_IMUS;
-use crate::pipeline::Method;
+use crate::pipeline::{Method, PipelineConfig};
 
 /// Test window W of the detector, samples.
 pub const WINDOW: usize = 64;
@@ -55,20 +55,17 @@ pub struct FaultSummary {
 }
 
 impl FaultStage {
-    /// The stage for `sensors` (bias, rotation, R_i in the log's unit) at `rate_hz`, with the
-    /// readings' time-alignment error `stamp_error_s` (see [`FaultConfig::stamp_error_s`]) and
-    /// the mean test's `margins` ([`FaultConfig::mean_margins`]). `method` must be `mmse-ufir`
-    /// or `mmse`.
+    /// The stage of `config` for `sensors` (bias, rotation, R_i in the log's unit) at
+    /// `rate_hz`: its method (`mmse-ufir` or `mmse`), filter, readings' time-alignment error
+    /// ([`FaultConfig::stamp_error_s`]) and mean-test margins ([`FaultConfig::mean_margins`]).
     pub fn new(
-        method: Method,
-        filter: PolyConfig,
+        config: &PipelineConfig,
         sensors: &[SensorCalib<f64>],
         rate_hz: f64,
         unit: GyroUnit,
-        stamp_error_s: f64,
-        margins: [f64; 3],
     ) -> Result<Self> {
-        let filters = match method {
+        let filter = config.filter;
+        let filters = match config.method {
             Method::MmseUfir => {
                 let f = PolyUfirVec::<f64>::new(filter).map_err(|e| {
                     Error::invalid(format!(
@@ -83,8 +80,8 @@ impl FaultStage {
         };
         let mut cfg = FaultConfig::new(rate_hz);
         cfg.saturation_dps *= GyroUnit::DegPerS.factor_to(unit);
-        cfg.stamp_error_s = stamp_error_s;
-        cfg.mean_margins = margins;
+        cfg.stamp_error_s = config.stamp_error_s;
+        cfg.mean_margins = config.fault_margins;
         let var: Vec<[f64; 3]> = sensors.iter().map(|s| s.variance_dps2).collect();
         let fuser = Box::new(
             FaultTolerantFuser::new(&var, cfg)

@@ -185,15 +185,7 @@ impl Pipeline {
         };
         let fuser = DiagonalFuser::new(&variances).map_err(|e| Error::invalid(e.to_string()))?;
         let fault = match config.fault_tolerant {
-            true => Some(FaultStage::new(
-                config.method,
-                f,
-                &sensors,
-                calib.rate_hz,
-                unit,
-                config.stamp_error_s,
-                config.fault_margins,
-            )?),
+            true => Some(FaultStage::new(config, &sensors, calib.rate_hz, unit)?),
             false => None,
         };
         let t_shift_ns = match config.method {
