@@ -6,6 +6,9 @@ set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$(pwd)
 venv="$root/target/pyvenv"
+# The package's own workspace builds into the repository's target dir too: the dependencies it
+# shares with the workspace are built once (about 400 MB less disk than python/target).
+export CARGO_TARGET_DIR="${CARGO_TARGET_DIR:-$root/target}"
 
 cargo build --release -p mimu-cli >/dev/null   # test_allan.py compares with `mimu allan --json`
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
