@@ -11,7 +11,8 @@ say() { printf '\n==> %s\n' "$*"; }
 target=${CARGO_TARGET_DIR:-$root/target}
 # Free disk where the builds go, printed at the start and the end (a run needs about 2.5 GB:
 # the workspace's builds, the firmware's and the Python package's, and the virtual environment).
-free_disk() { df -Pm "$root" | awk 'NR == 2 { print $4 " MB free on " $6 }'; }
+free_mb() { df -Pm "$root" | awk 'NR == 2 { print $4 }'; }
+free_disk() { echo "$(free_mb) MB free"; }
 # The debug profile only serves clippy here: no incremental caches (a few hundred MB).
 export CARGO_INCREMENTAL=0
 
@@ -35,7 +36,7 @@ say "cargo doc (warnings are errors)"
 RUSTDOCFLAGS="-D warnings" cargo doc --workspace --no-deps
 
 # Nothing after this point reads the debug profile's output: where disk is short, drop it.
-if [ "$(df -Pm "$root" | awk 'NR == 2 { print $4 }')" -lt 4000 ] && [ -d "$target/debug" ]; then
+if [ "$(free_mb)" -lt 4000 ] && [ -d "$target/debug" ]; then
   say "less than 4 GB free: removing the debug profile's build ($target/debug)"
   rm -rf "$target/debug"
 fi

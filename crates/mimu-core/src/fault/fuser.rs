@@ -1279,7 +1279,7 @@ const WINDOW_GAIN: f64 = 0.125;
 
 /// From this many window means on, a sensor's E_w is the spread of the others' (at least 4:
 /// the MAD of 3 values is too unsteady to set an allowance by); below it, of all of them.
-pub(crate) const OWN_OUT_SENSORS: usize = 5;
+const OWN_OUT_SENSORS: usize = 5;
 
 /// `1 / E[(1.4826 MAD_m)^2]` for m standard normal values: makes the squared MAD of m sensors
 /// an unbiased variance estimate. Monte Carlo, 4e5 draws per m (seeded); m >= 10 uses 1 (the
