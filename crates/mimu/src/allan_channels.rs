@@ -114,6 +114,32 @@ pub struct ChannelRequest {
     pub time_unit: Option<TimeUnit>,
 }
 
+/// The IMU a channel belongs to: its name without the axis suffix (`gx gy gz ax ay az`) and
+/// separator; a bare axis belongs to `imu0`.
+///
+/// # Examples
+/// ```
+/// use mimu::allan_channels::imu_of;
+/// assert_eq!(imu_of("imu0.gx"), "imu0");
+/// assert_eq!(imu_of("imu12_az"), "imu12");
+/// assert_eq!(imu_of("/imu/data_gy"), "/imu/data");
+/// assert_eq!(imu_of("gz"), "imu0");
+/// assert_eq!(imu_of("temperature"), "temperature");
+/// ```
+pub fn imu_of(channel: &str) -> String {
+    for axis in ["gx", "gy", "gz", "ax", "ay", "az"] {
+        if let Some(stem) = channel.strip_suffix(axis) {
+            let stem = stem.trim_end_matches(['.', '_', '/', '-', ' ']);
+            return if stem.is_empty() {
+                "imu0".into()
+            } else {
+                stem.into()
+            };
+        }
+    }
+    channel.to_string()
+}
+
 /// A channel with its unit and its rate \[Hz\].
 pub type UnitChannel = (Channel, String, f64);
 

@@ -21,6 +21,7 @@ use std::path::{Path, PathBuf};
 
 use mimu_allan::fit::Term;
 
+use crate::allan_channels::imu_of;
 use crate::allan_report::{ChannelResult, Kind, kind_of};
 use crate::error::{Error, Result, fail};
 
@@ -47,21 +48,6 @@ struct Imu {
     name: String,
     gyro: Sensor,
     accel: Sensor,
-}
-
-/// The IMU a channel belongs to: its name without the axis suffix and separator.
-fn imu_of(channel: &str) -> String {
-    for axis in ["gx", "gy", "gz", "ax", "ay", "az"] {
-        if let Some(stem) = channel.strip_suffix(axis) {
-            let stem = stem.trim_end_matches(['.', '_', '/', '-', ' ']);
-            return if stem.is_empty() {
-                "imu0".into()
-            } else {
-                stem.into()
-            };
-        }
-    }
-    channel.to_string()
 }
 
 /// The random walk `K` of a channel in its unit, and where it comes from.
@@ -323,15 +309,6 @@ pub fn write_all_or_none(files: &[(PathBuf, String)]) -> Result<()> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn channels_group_by_the_name_before_the_axis() {
-        assert_eq!(imu_of("imu0.gx"), "imu0");
-        assert_eq!(imu_of("imu12_az"), "imu12");
-        assert_eq!(imu_of("/imu/data_gy"), "/imu/data");
-        assert_eq!(imu_of("gz"), "imu0");
-        assert_eq!(imu_of("temperature"), "temperature");
-    }
 
     #[test]
     fn nothing_is_left_when_a_write_fails() {

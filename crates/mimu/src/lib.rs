@@ -37,6 +37,7 @@ pub mod accel_stage;
 pub mod allan_channels;
 pub mod allan_input;
 pub mod allan_kalibr;
+pub mod allan_motion;
 pub mod allan_report;
 pub mod calib_check;
 pub mod calibrate;

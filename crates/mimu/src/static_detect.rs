@@ -4,20 +4,28 @@
 //! (three per gyroscope, three per accelerometer where the log has them) and window `w`:
 //!
 //! - the window's variance `v_wc = (1 / (W - 1)) sum_k (y_k - mean_w)^2`;
-//! - its white noise, from differences at a lag of `L = max(1, round(0.02 s * rate_hz))`
-//!   samples: `d_wc = (1 / (2 (W - L))) sum_k (y_{k+L} - y_k)^2`. For white noise of variance
-//!   `sigma^2` both are `sigma^2`; smooth motion (a 0.5 Hz sine, a turn) adds to `v` its own
-//!   variance but to `d` only its change over `L` samples, `(2 pi f L / rate_hz)^2` of it, and
-//!   a sensor low-pass filtered well below `rate_hz / (2 L)` still gives `d = sigma^2`.
+//! - its white noise, from second differences at a lag of `L = max(1, round(0.1 s * rate_hz))`
+//!   samples: `d_wc = (1 / (6 (W - 2 L))) sum_k (y_{k+2L} - 2 y_{k+L} + y_k)^2`. For white noise
+//!   of variance `sigma^2` both are `sigma^2`; smooth motion (a 0.5 Hz sine, a turn) adds to `v`
+//!   its own variance but to `d` only about `(2 pi f L / rate_hz)^4` of it (1 % at 0.5 Hz), and
+//!   noise through a sensor's low-pass filter (the MPU9150's DLPF down to 5 Hz) is uncorrelated
+//!   over 0.1 s, so `d` still gives its variance. (A first difference at 0.02 s, used until
+//!   2026-12-24, took a 5 Hz or 10 Hz DLPF's correlated noise for motion: `mimu calibrate`
+//!   found 0 and 10 s at rest in 600 s of a static log.)
 //!
 //! The expected white-noise variance `s_c^2` of a channel is given (the calibration's ARW:
-//! `s^2 = ARW^2 rate_hz`) or else measured: the 20th percentile of `d_wc` over the windows (the
-//! quiet part of the log; at least the quantisation noise `q^2 / 12`, `q` the channel's smallest
-//! step). A window is at rest when every channel has `v_wc <= ratio * s_c^2` (default ratio 3,
-//! a standard deviation 1.7 times the noise: white noise over a 1 s window at 100 Hz exceeds it
-//! with a probability below 1e-30). Consecutive windows at rest make a segment; each segment is
-//! shortened by half a window at each end that borders motion, and segments shorter than
-//! `min_segment_s` are dropped.
+//! `s^2 = ARW^2 rate_hz`) or else measured: the median of `d_wc` over the channel's quiet
+//! windows, those with `v_wc <= 2 d_wc` (no motion visible within the window), when they are at
+//! least 5 % of the windows (and 3); else the 20th percentile of `d_wc` over all windows (a log
+//! that moves nearly throughout). It is at least the quantisation noise `q^2 / 12`, `q` the
+//! channel's smallest step. (The 20th percentile alone reads 0.7-0.9 of `sigma^2`, since `d`
+//! scatters from window to window; with the threshold below, that made a static log's windows
+//! look like motion.) A window is at rest when every channel has `v_wc <= ratio * s_c^2`
+//! (default ratio 3, a standard deviation 1.7 times the noise: white noise over a 1 s window at
+//! 100 Hz exceeds it with a probability below 1e-30, and a 5 Hz DLPF's noise, about 12 degrees
+//! of freedom in 1 s, with about 3e-4). Consecutive windows at rest make a segment; each
+//! segment is shortened by half a window at each end that borders motion, and segments shorter
+//! than `min_segment_s` are dropped.
 //!
 //! A constant rate (a turntable) looks like a bias to a gyroscope: only accelerometers (gravity
 //! turning in the sensor frame) tell it from rest.
@@ -43,6 +51,10 @@
 //! assert!(found.segments[1].start >= 4000 && found.segments[1].end == 6000);
 //! ```
 use crate::error::{Error, Result};
+
+/// A window is quiet for the noise estimate when its variance is at most this many times its
+/// second-difference white noise (see the module documentation).
+const QUIET_RATIO: f64 = 2.0;
 
 /// Settings of the test.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,7 +135,8 @@ pub fn describe_s(segments: &[(f64, f64)]) -> String {
     s.join(", ")
 }
 
-/// Variance and lag-`lag` white-noise estimate of `y` (see the module documentation).
+/// Variance and lag-`lag` second-difference white-noise estimate of `y` (see the module
+/// documentation).
 fn window_stats(y: impl Iterator<Item = f64> + Clone, lag: usize) -> (f64, f64) {
     let (mut n, mut sum) = (0usize, 0.0);
     for v in y.clone() {
@@ -134,10 +147,11 @@ fn window_stats(y: impl Iterator<Item = f64> + Clone, lag: usize) -> (f64, f64) 
     let var = y.clone().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
     let d2: f64 = y
         .clone()
-        .zip(y.skip(lag))
-        .map(|(a, b)| (b - a).powi(2))
+        .zip(y.clone().skip(lag))
+        .zip(y.skip(2 * lag))
+        .map(|((a, b), c)| (c - 2.0 * b + a).powi(2))
         .sum();
-    (var, d2 / (2 * (n - lag)) as f64)
+    (var, d2 / (6 * (n - 2 * lag)) as f64)
 }
 
 /// The smallest non-zero step between consecutive samples (the quantum of a quantised channel).
@@ -171,7 +185,7 @@ pub fn detect_static(
         )));
     }
     let window = (options.window_s * rate_hz).round() as usize;
-    let lag = ((0.02 * rate_hz).round() as usize).max(1);
+    let lag = ((0.1 * rate_hz).round() as usize).max(1);
     if window < 4 * lag.max(2) {
         return Err(Error::invalid(format!(
             "static detection: a window of {} s is only {window} samples at {rate_hz} Hz",
@@ -209,11 +223,21 @@ pub fn detect_static(
         .map(|c| match expected_var {
             Some(e) => e[c],
             None => {
-                let mut d: Vec<f64> = stats.iter().map(|s| s[c].1).collect();
-                d.sort_by(f64::total_cmp);
-                let p20 = d.get(d.len() / 5).copied().unwrap_or(0.0);
+                let mut quiet: Vec<f64> = stats
+                    .iter()
+                    .filter(|s| s[c].0 <= QUIET_RATIO * s[c].1)
+                    .map(|s| s[c].1)
+                    .collect();
+                let level = if quiet.len() >= (windows / 20).max(3) {
+                    quiet.sort_by(f64::total_cmp);
+                    quiet[quiet.len() / 2]
+                } else {
+                    let mut d: Vec<f64> = stats.iter().map(|s| s[c].1).collect();
+                    d.sort_by(f64::total_cmp);
+                    d.get(d.len() / 5).copied().unwrap_or(0.0)
+                };
                 let q = smallest_step(sensors[c / 3].iter().map(|r| r[c % 3]));
-                p20.max(q * q / 12.0)
+                level.max(q * q / 12.0)
             }
         })
         .collect();

@@ -15,6 +15,7 @@ use super::paths::{Named, check_outputs, some};
 
 use mimu::allan_channels::{self, ChannelRequest, UnitMap};
 use mimu::allan_input::OnGap;
+use mimu::allan_motion;
 
 /// Arguments of `mimu allan`.
 #[derive(Debug, clap::Args)]
@@ -82,6 +83,12 @@ pub struct Args {
     /// imu1:, ...).
     #[arg(long, value_parser = parse_layout, default_value = "files", requires = "kalibr")]
     pub kalibr_layout: KalibrLayout,
+    /// Write --kalibr even when an IMU moves. Without it a log that is not at rest throughout
+    /// (moving-variance test of every gyroscope and accelerometer axis) is refused for
+    /// --kalibr, since its noise model would describe the motion; the table, JSON and plot
+    /// are written either way, with a warning.
+    #[arg(long, requires = "kalibr")]
+    pub allow_motion: bool,
 }
 
 fn parse_layout(s: &str) -> Result<KalibrLayout, String> {
@@ -181,6 +188,30 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     ) {
         eprintln!("note: {note}");
     }
+    let motion = allan_motion::check(&loaded.channels, args.data);
+    let moving: Vec<&allan_motion::ImuMotion> = motion.iter().filter(|m| m.moving()).collect();
+    for m in &moving {
+        eprintln!("warning: {}: {}", args.input.display(), m.sentence());
+    }
+    if args.kalibr.is_some() && !args.allow_motion && !moving.is_empty() {
+        bail!(
+            "--kalibr: {}: {} of {} IMUs not at rest ({}): a Kalibr noise model needs a log at \
+             rest; nothing written (--allow-motion writes it anyway)",
+            args.input.display(),
+            moving.len(),
+            motion.len(),
+            moving
+                .iter()
+                .map(|m| format!(
+                    "{}: {} of {} windows moving",
+                    m.imu,
+                    m.moving_windows(),
+                    m.windows
+                ))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+    }
     let results = analyze(loaded.channels, args.data, &opts)
         .with_context(|| args.input.display().to_string())?;
     let settings = Settings {
@@ -191,7 +222,8 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     };
     let json_to_stdout = args.json.as_deref().is_some_and(|p| p == Path::new("-"));
     if let Some(path) = &args.json {
-        let doc = to_json(&results, &settings);
+        let mut doc = to_json(&results, &settings);
+        doc["motion"] = allan_motion::to_json(&motion);
         let text = serde_json::to_string_pretty(&doc)?;
         if json_to_stdout {
             let mut out = std::io::stdout().lock();
