@@ -359,6 +359,9 @@ fn sections_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Section>> {
 ///     by ``kalibr_map`` ({log IMU: chain IMU}; a log IMU by name, file stem or imuI).
 /// kalibr_noise : bool
 ///     Take ARW and RRW from the chain's gyroscope_noise_density / random_walk instead.
+/// allow_motion : bool
+///     Use the given static part (static_from_s/static_until_s, sections, whole_log) even where
+///     it moves; without it, a given part that moves is refused (ValueError).
 /// t_s, valid, imu_names : optional, arrays only
 ///     Times (s, increasing), validity [frames, imus] (False: no sample; NaN allowed there)
 ///     and IMU names (for Kalibr matching) of the arrays.
@@ -382,7 +385,7 @@ fn sections_arg(obj: &Bound<'_, PyAny>) -> PyResult<Vec<Section>> {
 ///     throughout), too few static samples, constant data, a Kalibr chain that does not match,
 ///     or a bad option.
 #[pyfunction]
-#[pyo3(signature = (log, *, rate_hz=None, gyro_unit=None, static_from_s=None, static_until_s=None, sections=None, whole_log=false, min_static_s=2.0, kalibr=None, kalibr_imus=None, kalibr_map=None, kalibr_noise=false, t_s=None, valid=None, imu_names=None, **read_options))]
+#[pyo3(signature = (log, *, rate_hz=None, gyro_unit=None, static_from_s=None, static_until_s=None, sections=None, whole_log=false, min_static_s=2.0, kalibr=None, kalibr_imus=None, kalibr_map=None, kalibr_noise=false, allow_motion=false, t_s=None, valid=None, imu_names=None, **read_options))]
 #[allow(clippy::too_many_arguments)]
 pub fn calibrate<'py>(
     py: Python<'py>,
@@ -398,6 +401,7 @@ pub fn calibrate<'py>(
     kalibr_imus: Option<Vec<String>>,
     kalibr_map: Option<std::collections::BTreeMap<String, String>>,
     kalibr_noise: bool,
+    allow_motion: bool,
     t_s: Option<&Bound<'py, PyAny>>,
     valid: Option<&Bound<'py, PyAny>>,
     imu_names: Option<Vec<String>>,
@@ -477,6 +481,7 @@ pub fn calibrate<'py>(
             selection,
             kalibr,
             source: display_paths(&paths),
+            allow_motion,
         };
         py.detach(|| -> Result<_, Error> {
             let mut reader = mimu_io::open_log(&paths, &options)?;
@@ -499,6 +504,7 @@ pub fn calibrate<'py>(
                 "arrays ({} frames of {} IMUs at {rate_hz} Hz)",
                 arrays.frames, arrays.imus
             ),
+            allow_motion,
         };
         py.detach(|| -> Result<_, Error> {
             let mut reader = view.reader(unit, rate_hz)?;

@@ -28,8 +28,25 @@ fn a_log_in_motion_throughout_is_refused() {
         "{e}"
     );
     assert!(!out.exists());
-    // the whole log taken as static, as before: an ARW three orders of magnitude off
-    ok(&calibrate(&log, &out, &["--whole-log"]));
+    // the whole log given as static is tested too, and refused: it moves in every window
+    for given in [
+        &["--whole-log"][..],
+        &["--from-s", "5", "--to-s", "15"],
+        &["--to-s", "30"],
+    ] {
+        let o = calibrate(&log, &out, given);
+        assert!(!o.status.success(), "{given:?}");
+        let e = stderr(&o);
+        assert!(
+            e.contains("the data given as static move")
+                && e.contains("windows of 1 s are not at rest")
+                && e.contains("--allow-motion"),
+            "{given:?}: {e}"
+        );
+        assert!(!out.exists());
+    }
+    // taken as static anyway, as before: an ARW three orders of magnitude off
+    ok(&calibrate(&log, &out, &["--whole-log", "--allow-motion"]));
     let c = mimu_io::Calibration::read(&out).unwrap();
     eprintln!(
         "FIGURES sine --whole-log arw z = {} deg/sqrt(s)",
@@ -131,4 +148,83 @@ fn compare_without_truth_needs_a_stretch_at_rest() {
     // --static-until-s past the end
     let o = compare_table(&mixed, &calib, &["--static-until-s", "61"]);
     assert!(!o.status.success() && stderr(&o).contains("past the end of the log"));
+}
+
+#[test]
+fn a_constant_rotation_between_rests_is_refused() {
+    // gyros only: a steady 30 deg/s turn passes the moving-variance test like rest; the
+    // stretches then read means 30 deg/s apart, which the bias must not average
+    let dir = tmp("turn");
+    let log = simulate(&dir, "turn", "seq:static@20,rate:30@20,static@20", "3");
+    let out = dir.join("turn.toml");
+    let o = calibrate(&log, &out, &[]);
+    assert!(!o.status.success());
+    let e = stderr(&o);
+    assert!(
+        e.contains("read different rates") && e.contains("axis z"),
+        "{e}"
+    );
+    assert!(!out.exists());
+    // the first 20 s, given, are at rest and accepted
+    ok(&calibrate(&log, &out, &["--to-s", "19"]));
+}
+
+#[test]
+fn a_heavily_filtered_static_log_is_at_rest() {
+    // a 5 Hz DLPF correlates the noise over 0.1 s; the test took it for motion before (0 of
+    // 600 windows at rest)
+    let dir = tmp("dlpf5");
+    let log = dir.join("dlpf5.csv");
+    let o = mimu(&[
+        "simulate",
+        "--preset",
+        "paper",
+        "--profile",
+        "static",
+        "--duration",
+        "120",
+        "--rate",
+        "200",
+        "--dlpf",
+        "5",
+        "--seed",
+        "4",
+        "-o",
+        log.to_str().unwrap(),
+    ]);
+    ok(&o);
+    let out = dir.join("dlpf5.toml");
+    let o = calibrate(&log, &out, &[]);
+    ok(&o);
+    let e = stderr(&o);
+    assert!(
+        e.contains("from 24000 static samples") || e.contains("from 23"),
+        "{e}"
+    );
+}
+
+#[test]
+fn given_times_must_be_a_window_of_the_log() {
+    let dir = tmp("times");
+    let log = simulate(&dir, "times", "static", "5");
+    let out = dir.join("t.toml");
+    for (given, says) in [
+        (
+            &["--from-s", "-1"][..],
+            "--from-s -1 s must be a time of 0 s or more",
+        ),
+        (
+            &["--to-s", "nan"],
+            "--to-s NaN s must be a time of 0 s or more",
+        ),
+        (
+            &["--from-s", "10", "--to-s", "5"],
+            "--from-s 10 s must be before --to-s 5 s",
+        ),
+    ] {
+        let o = calibrate(&log, &out, given);
+        assert!(!o.status.success(), "{given:?}");
+        assert!(stderr(&o).contains(says), "{given:?}: {}", stderr(&o));
+        assert!(!out.exists());
+    }
 }

@@ -7,8 +7,8 @@
 //! ([`crate::allan_channels::imu_of`]); every IMU with all three gyroscope axes (deg/s or
 //! rad/s), and its three accelerometer axes where the log has them, goes through the
 //! moving-variance test of [`crate::static_detect`] (windows of 1 s, variance at most 3 times
-//! the white noise of every axis). A window that fails it is motion (or a shock); the report
-//! names how many and the stretches at rest, so the user can record again or calibrate with
+//! the white noise of every axis). A window that fails it is motion (or a shock); more than 1 %
+//! of them (and 2) make the IMU moving, and the report names how many and the stretches at rest, so the user can record again or calibrate with
 //! `mimu calibrate`, which keeps only the stretches at rest. Phase data and channels that are
 //! not an IMU's (a clock's frequency, a single column) are not tested.
 //!
@@ -43,7 +43,7 @@ use mimu_allan::DataKind;
 
 use crate::allan_channels::{UnitChannel, imu_of};
 use crate::allan_report::{Kind, kind_of};
-use crate::static_detect::{StaticOptions, describe_s, detect_static};
+use crate::static_detect::{StaticOptions, describe_s, detect_static, moves};
 
 /// What the test found for one IMU.
 #[derive(Debug, Clone, PartialEq)]
@@ -68,9 +68,9 @@ impl ImuMotion {
         self.windows - self.static_windows
     }
 
-    /// Whether any window was not at rest.
+    /// Whether the IMU counts as moving ([`crate::static_detect::moves`]).
     pub fn moving(&self) -> bool {
-        self.moving_windows() > 0
+        moves(self.moving_windows(), self.windows)
     }
 
     /// One sentence on a moving IMU for a user: what was found and what it means.

@@ -45,7 +45,7 @@
 //! }
 //! std::fs::write(&log, text).unwrap();
 //! let mut reader = open_log(&[log], &ReadOptions::default()).unwrap();
-//! let options = CalibrateOptions { selection: Selection::All, kalibr: None, source: "doc".into() };
+//! let options = CalibrateOptions { selection: Selection::All, kalibr: None, source: "doc".into(), allow_motion: false };
 //! let out = calibrate(reader.as_mut(), &options, &mut |_| {}).unwrap();
 //! let imu = &out.calibration.imu[0];
 //! assert!((imu.bias[0] - 0.5).abs() < 0.01 && (imu.bias[1] + 0.25).abs() < 0.01);
@@ -68,7 +68,7 @@ use mimu_io::kalibr::KalibrChain;
 use mimu_io::kalibr_match::Matching;
 use mimu_io::{Calibration, Frame, FrameReader, GyroUnit, ImuCalibration};
 
-use crate::static_detect::{StaticOptions, describe_s, detect_static};
+use crate::static_detect::{StaticOptions, describe_s, detect_static, measured_noise, moves};
 
 use crate::error::{Error, Result, fail};
 
@@ -126,6 +126,10 @@ pub struct CalibrateOptions<'a> {
     pub kalibr: Option<KalibrOptions<'a>>,
     /// The log's name, written into the calibration's `source`.
     pub source: String,
+    /// Use a given selection ([`Selection::All`], [`Selection::Window`],
+    /// [`Selection::Sections`]) even where it moves; without it such a selection is tested like
+    /// the detected one and refused when it moves ([`crate::static_detect::moves`]).
+    pub allow_motion: bool,
 }
 
 /// A calibration and what it was made from.
@@ -254,13 +258,23 @@ fn keep_static(
     let (mut segments, mut start_s, mut used) = (Vec::new(), Vec::new(), Vec::new());
     let mut accel = Vec::new();
     let (mut windows, mut at_rest) = (0, 0);
+    let pieces: Vec<Vec<&[[f64; 3]]>> = s
+        .segments
+        .iter()
+        .zip(&s.accel)
+        .map(|(seg, acc)| seg.iter().chain(acc).map(Vec::as_slice).collect())
+        .filter(|p: &Vec<&[[f64; 3]]>| p.first().is_some_and(|x| !x.is_empty()))
+        .collect();
+    // one noise floor for the whole log: a piece cut off by a gap is judged against the rest
+    // found in the others
+    let noise = measured_noise(&pieces, rate_hz, options)?;
     for (k, seg) in s.segments.iter().enumerate() {
         let mut sensors: Vec<&[[f64; 3]]> = seg.iter().map(Vec::as_slice).collect();
         sensors.extend(s.accel[k].iter().map(Vec::as_slice));
         if sensors.first().is_none_or(|x| x.is_empty()) {
             continue;
         }
-        let d = detect_static(&sensors, rate_hz, None, options)?;
+        let d = detect_static(&sensors, rate_hz, Some(&noise), options)?;
         (windows, at_rest) = (windows + d.windows, at_rest + d.static_windows);
         for g in &d.segments {
             let t0 = s.start_s[k] + g.start as f64 / rate_hz;
@@ -295,6 +309,7 @@ fn keep_static(
             }
         );
     }
+    same_rate(&segments, &used, &noise, source)?;
     s.bias = (0..s.bias.len())
         .map(|_| SensorBiasEstimator::new())
         .collect();
@@ -307,6 +322,106 @@ fn keep_static(
     }
     (s.segments, s.start_s, s.accel) = (segments, start_s, accel);
     Ok(used)
+}
+
+/// Apart by more than this many white-noise standard deviations of one sample, two stretches
+/// at rest are not both at rest.
+const SAME_RATE_SIGMAS: f64 = 5.0;
+
+/// An error if the gyroscope means of the stretches found at rest (`segments`, each `[IMU][k]`,
+/// at `used` \[s\]) differ: by more than [`SAME_RATE_SIGMAS`] white-noise standard deviations
+/// of one sample (`noise` = the variances, `3 i + a`) plus 10 standard errors of the means. A
+/// constant rotation (a turntable, a steady turn about the vertical, which the accelerometers
+/// do not see either) passes the moving-variance test like rest, and would be averaged into the
+/// bias; a sensor's bias does not wander by 5 sigma of its white noise within one log.
+fn same_rate(
+    segments: &[Vec<Vec<[f64; 3]>>],
+    used: &[(f64, f64)],
+    noise: &[f64],
+    source: &str,
+) -> Result<()> {
+    let mean = |x: &[[f64; 3]], a: usize| x.iter().map(|r| r[a]).sum::<f64>() / x.len() as f64;
+    let imus = segments.first().map_or(0, Vec::len);
+    for i in 0..imus {
+        for a in 0..3 {
+            let var = noise[3 * i + a];
+            let m: Vec<(f64, f64)> = segments
+                .iter()
+                .map(|seg| (mean(&seg[i], a), (var / seg[i].len() as f64).sqrt()))
+                .collect();
+            for j in 1..m.len() {
+                let (lo, hi) = (&m[j - 1], &m[j]);
+                let tol = SAME_RATE_SIGMAS * var.sqrt() + 10.0 * lo.1.hypot(hi.1);
+                if (hi.0 - lo.0).abs() > tol {
+                    fail!(
+                        "{source}: the stretches found at rest read different rates: IMU {i} \
+                         axis {}: {:.6} at {:.2}-{:.2} s, {:.6} at {:.2}-{:.2} s (in the log's \
+                         gyro unit; more than {SAME_RATE_SIGMAS} times the white noise of one \
+                         sample apart): a constant rotation looks like rest to a gyroscope; give \
+                         the static part with --from-s/--to-s or --sections",
+                        ["x", "y", "z"][a],
+                        lo.0,
+                        used[j - 1].0,
+                        used[j - 1].1,
+                        hi.0,
+                        used[j].0,
+                        used[j].1
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}
+
+/// An error if the data given as static (a window, sections or the whole log) move: the
+/// moving-variance test of [`crate::static_detect`] against one noise floor over all of them.
+fn check_at_rest(s: &Static, rate_hz: f64, source: &str) -> Result<()> {
+    let options = StaticOptions::default();
+    let (starts, pieces): (Vec<f64>, Vec<Vec<&[[f64; 3]]>>) = s
+        .segments
+        .iter()
+        .zip(&s.accel)
+        .zip(&s.start_s)
+        .map(|((seg, acc), t0)| (*t0, seg.iter().chain(acc).map(Vec::as_slice).collect()))
+        .filter(|(_, p): &(f64, Vec<&[[f64; 3]]>)| p.first().is_some_and(|x| x.len() >= 2))
+        .unzip();
+    // too short for one window: nothing to test
+    let Ok(noise) = measured_noise(&pieces, rate_hz, &options) else {
+        return Ok(());
+    };
+    let (mut windows, mut moving, mut first) = (0, 0, Vec::new());
+    for (piece, t0) in pieces.iter().zip(&starts) {
+        let d = detect_static(piece, rate_hz, Some(&noise), &options)?;
+        windows += d.windows;
+        moving += d.moving_windows();
+        let at_rest = |w: usize| {
+            d.segments
+                .iter()
+                .any(|g| g.start <= w * d.window && (w + 1) * d.window <= g.end)
+        };
+        first.extend(
+            (0..d.windows)
+                .filter(|w| !at_rest(*w))
+                .map(|w| t0 + (w * d.window) as f64 / rate_hz),
+        );
+    }
+    if moves(moving, windows) {
+        let at: Vec<String> = first.iter().take(5).map(|t| format!("{t:.1} s")).collect();
+        fail!(
+            "{source}: the data given as static move: {moving} of {windows} windows of {} s are not at rest (variance over {} times the white noise of a gyroscope{} axis; from {}{}); a calibration needs data at rest: give a static stretch, or leave out --from-s/--to-s/--sections/--whole-log to find them (--allow-motion uses these data anyway)",
+            options.window_s,
+            options.variance_ratio,
+            if s.accel.iter().any(|a| !a.is_empty()) {
+                " or accelerometer"
+            } else {
+                ""
+            },
+            at.join(", "),
+            if first.len() > 5 { ", ..." } else { "" }
+        );
+    }
+    Ok(())
 }
 
 /// An error if `selection`'s window starts or ends past the log's last frame (`last_s` after
@@ -637,6 +752,9 @@ pub fn calibrate(
         }
         _ => None,
     };
+    if detected.is_none() && !options.allow_motion {
+        check_at_rest(&s, rate_hz, &options.source)?;
+    }
     let samples = s
         .bias
         .first()

@@ -14,13 +14,18 @@
 //!   found 0 and 10 s at rest in 600 s of a static log.)
 //!
 //! The expected white-noise variance `s_c^2` of a channel is given (the calibration's ARW:
-//! `s^2 = ARW^2 rate_hz`) or else measured: the median of `d_wc` over the channel's quiet
-//! windows, those with `v_wc <= 2 d_wc` (no motion visible within the window), when they are at
-//! least 5 % of the windows (and 3); else the 20th percentile of `d_wc` over all windows (a log
-//! that moves nearly throughout). It is at least the quantisation noise `q^2 / 12`, `q` the
-//! channel's smallest step. (The 20th percentile alone reads 0.7-0.9 of `sigma^2`, since `d`
-//! scatters from window to window; with the threshold below, that made a static log's windows
-//! look like motion.) A window is at rest when every channel has `v_wc <= ratio * s_c^2`
+//! `s^2 = ARW^2 rate_hz`) or else measured as the log's noise floor: among the channel's quiet
+//! windows, those with `v_wc <= 2 d_wc` (no motion visible within the window; broadband
+//! vibration is quiet too), the lowest cluster: the median of those within 10 times the
+//! smallest. A sensor at rest is the quietest it gets, and a log that rests 2 s and drives for
+//! 70 s (the robot run of `tests/data/multi-imu-5-robot`, its vibration 0.1 rad/s against
+//! 0.0004 rad/s of noise) then finds only the 2 s; the factor 10 spans the scatter of `d` from
+//! window to window (a 5 Hz DLPF leaves about 12 degrees of freedom in 1 s). With no quiet window (a log in smooth
+//! motion throughout), the 20th percentile of `d_wc` over all windows. It is at least the
+//! quantisation noise `q^2 / 12`, `q` the channel's smallest step. (The 20th percentile over
+//! all windows, used until 2026-12-24, took the robot's driving for rest, since it drives 95 %
+//! of the time.) A log that vibrates throughout looks like noise unless the expected noise is
+//! given. A window is at rest when every channel has `v_wc <= ratio * s_c^2`
 //! (default ratio 3, a standard deviation 1.7 times the noise: white noise over a 1 s window at
 //! 100 Hz exceeds it with a probability below 1e-30, and a 5 Hz DLPF's noise, about 12 degrees
 //! of freedom in 1 s, with about 3e-4). Consecutive windows at rest make a segment; each
@@ -55,6 +60,9 @@ use crate::error::{Error, Result};
 /// A window is quiet for the noise estimate when its variance is at most this many times its
 /// second-difference white noise (see the module documentation).
 const QUIET_RATIO: f64 = 2.0;
+
+/// The noise floor's cluster: the quiet windows within this factor of its smallest level.
+const FLOOR_SPAN: f64 = 10.0;
 
 /// Settings of the test.
 #[derive(Debug, Clone, PartialEq)]
@@ -114,7 +122,20 @@ pub struct StaticDetection {
     pub noise_var: Vec<f64>,
 }
 
+/// Whether a log whose `moving` of `windows` windows are not at rest counts as moving: at least
+/// 2 windows and more than 1 % of them. A single window over the threshold is as likely a
+/// window of a heavily filtered sensor's noise (about 3e-4 for a 5 Hz DLPF per channel) as a
+/// bump, and moves the Allan deviation and the bias little.
+pub fn moves(moving: usize, windows: usize) -> bool {
+    moving >= 2 && 100 * moving > windows
+}
+
 impl StaticDetection {
+    /// The windows not at rest.
+    pub fn moving_windows(&self) -> usize {
+        self.windows - self.static_windows
+    }
+
     /// The samples at rest.
     pub fn static_samples(&self) -> usize {
         self.segments.iter().map(StaticSegment::len).sum()
@@ -170,15 +191,8 @@ fn smallest_step(y: impl Iterator<Item = f64>) -> f64 {
     if q.is_finite() { q } else { 0.0 }
 }
 
-/// Finds the segments at rest of the sensors `sensors` (each a series of `[x, y, z]`, all of
-/// one length, at `rate_hz`); `expected_var` gives each channel's white-noise variance
-/// (`3 i + a`), else it is measured. See the module documentation.
-pub fn detect_static(
-    sensors: &[&[[f64; 3]]],
-    rate_hz: f64,
-    expected_var: Option<&[f64]>,
-    options: &StaticOptions,
-) -> Result<StaticDetection> {
+/// Window length and second-difference lag \[samples\] at `rate_hz`, checked.
+fn window_and_lag(rate_hz: f64, options: &StaticOptions) -> Result<(usize, usize)> {
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(Error::invalid(format!(
             "static detection: the rate {rate_hz} Hz is not positive"
@@ -192,55 +206,109 @@ pub fn detect_static(
             options.window_s
         )));
     }
+    Ok((window, lag))
+}
+
+/// `(variance, white-noise estimate)` per window and channel (`3 i + a`) of the sensors, all of
+/// one length.
+fn all_window_stats(
+    sensors: &[&[[f64; 3]]],
+    window: usize,
+    lag: usize,
+) -> Result<Vec<Vec<(f64, f64)>>> {
     let n = sensors.first().map_or(0, |s| s.len());
     if sensors.iter().any(|s| s.len() != n) {
         return Err(Error::invalid(
             "static detection: the sensors have different lengths".to_string(),
         ));
     }
-    let channels = 3 * sensors.len();
-    if let Some(e) = expected_var
-        && e.len() != channels
-    {
-        return Err(Error::invalid(format!(
-            "static detection: {} expected variances for {channels} channels",
-            e.len()
-        )));
-    }
-    let windows = n / window;
-    // (variance, white-noise estimate) per window and channel
-    let stats: Vec<Vec<(f64, f64)>> = (0..windows)
+    Ok((0..n / window)
         .map(|w| {
-            (0..channels)
+            (0..3 * sensors.len())
                 .map(|c| {
                     let s = &sensors[c / 3][w * window..(w + 1) * window];
                     window_stats(s.iter().map(|r| r[c % 3]), lag)
                 })
                 .collect()
         })
-        .collect();
-    let noise_var: Vec<f64> = (0..channels)
-        .map(|c| match expected_var {
-            Some(e) => e[c],
-            None => {
-                let mut quiet: Vec<f64> = stats
-                    .iter()
-                    .filter(|s| s[c].0 <= QUIET_RATIO * s[c].1)
-                    .map(|s| s[c].1)
-                    .collect();
-                let level = if quiet.len() >= (windows / 20).max(3) {
-                    quiet.sort_by(f64::total_cmp);
-                    quiet[quiet.len() / 2]
-                } else {
-                    let mut d: Vec<f64> = stats.iter().map(|s| s[c].1).collect();
-                    d.sort_by(f64::total_cmp);
-                    d.get(d.len() / 5).copied().unwrap_or(0.0)
-                };
-                let q = smallest_step(sensors[c / 3].iter().map(|r| r[c % 3]));
+        .collect())
+}
+
+/// The measured white-noise variance of each channel (`3 i + a`): the noise floor over every
+/// window of every piece of one log (`pieces`, each a set of sensors of one length, all with
+/// the same sensors), as the module documentation describes. Pieces of one log cut apart by
+/// gaps share one floor: a piece that only drives is judged against the rest found in another.
+pub fn measured_noise(
+    pieces: &[Vec<&[[f64; 3]]>],
+    rate_hz: f64,
+    options: &StaticOptions,
+) -> Result<Vec<f64>> {
+    let (window, lag) = window_and_lag(rate_hz, options)?;
+    let channels = 3 * pieces.first().map_or(0, Vec::len);
+    let mut stats = Vec::new();
+    for piece in pieces {
+        if 3 * piece.len() != channels {
+            return Err(Error::invalid(
+                "static detection: the pieces have different sensors".to_string(),
+            ));
+        }
+        stats.extend(all_window_stats(piece, window, lag)?);
+    }
+    Ok((0..channels)
+        .map(|c| {
+            let mut quiet: Vec<f64> = stats
+                .iter()
+                .filter(|s| s[c].0 <= QUIET_RATIO * s[c].1 && s[c].1 > 0.0)
+                .map(|s| s[c].1)
+                .collect();
+            quiet.sort_by(f64::total_cmp);
+            let floor = quiet.first().map(|min| {
+                let cluster = quiet.partition_point(|d| *d <= FLOOR_SPAN * min);
+                quiet[cluster / 2]
+            });
+            let level = floor.unwrap_or_else(|| {
+                let mut d: Vec<f64> = stats.iter().map(|s| s[c].1).collect();
+                d.sort_by(f64::total_cmp);
+                d.get(d.len() / 5).copied().unwrap_or(0.0)
+            });
+            let q = pieces
+                .iter()
+                .map(|p| smallest_step(p[c / 3].iter().map(|r| r[c % 3])))
+                .filter(|q| *q > 0.0)
+                .fold(f64::INFINITY, f64::min);
+            if q.is_finite() {
                 level.max(q * q / 12.0)
+            } else {
+                level
             }
         })
-        .collect();
+        .collect())
+}
+
+/// Finds the segments at rest of the sensors `sensors` (each a series of `[x, y, z]`, all of
+/// one length, at `rate_hz`); `expected_var` gives each channel's white-noise variance
+/// (`3 i + a`), else it is measured ([`measured_noise`] of this one piece). See the module
+/// documentation.
+pub fn detect_static(
+    sensors: &[&[[f64; 3]]],
+    rate_hz: f64,
+    expected_var: Option<&[f64]>,
+    options: &StaticOptions,
+) -> Result<StaticDetection> {
+    let (window, lag) = window_and_lag(rate_hz, options)?;
+    let stats = all_window_stats(sensors, window, lag)?;
+    let n = sensors.first().map_or(0, |s| s.len());
+    let channels = 3 * sensors.len();
+    let noise_var = match expected_var {
+        Some(e) if e.len() != channels => {
+            return Err(Error::invalid(format!(
+                "static detection: {} expected variances for {channels} channels",
+                e.len()
+            )));
+        }
+        Some(e) => e.to_vec(),
+        None => measured_noise(&[sensors.to_vec()], rate_hz, options)?,
+    };
     let at_rest: Vec<bool> = stats
         .iter()
         .map(|s| {
@@ -253,7 +321,7 @@ pub fn detect_static(
     Ok(StaticDetection {
         segments,
         window,
-        windows,
+        windows: stats.len(),
         static_windows: at_rest.iter().filter(|r| **r).count(),
         noise_var,
     })

@@ -79,6 +79,7 @@ fn run(rates: Vec<[f64; 3]>, selection: Selection) -> mimu_io::ImuCalibration {
         selection,
         kalibr: None,
         source: "memory".into(),
+        allow_motion: false,
     };
     let mut reader = Memory::new(rates);
     let out = calibrate(&mut reader, &options, &mut |_| {}).unwrap();

@@ -52,9 +52,14 @@ pub struct Args {
     #[arg(long = "static", value_delimiter = ',')]
     pub static_sections: Vec<String>,
     /// Use the whole log (or the --from-s/--to-s window) as it is, without looking for the
-    /// stretches at rest (the default finds them: `mimu::static_detect`).
+    /// stretches at rest (the default finds them: `mimu::static_detect`). Like
+    /// --from-s/--to-s/--sections, it is still tested and refused where it moves.
     #[arg(long)]
     pub whole_log: bool,
+    /// Use the data given as static (--from-s/--to-s, --sections, --whole-log) even where the
+    /// moving-variance test finds motion in them.
+    #[arg(long)]
+    pub allow_motion: bool,
     /// Without --from-s/--to-s/--sections: the shortest stretch at rest that is used, s.
     #[arg(long, default_value_t = 2.0)]
     pub min_static_s: f64,
@@ -79,6 +84,18 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     inputs.extend(some("--kalibr-chain", &args.kalibr_chain));
     inputs.extend(some("--sections", &args.sections));
     check_outputs(&inputs, &[Named::new("-o", &args.output)])?;
+    for (name, v) in [("--from-s", args.from_s), ("--to-s", args.to_s)] {
+        if let Some(v) = v
+            && !(v.is_finite() && v >= 0.0)
+        {
+            bail!("{name} {v} s must be a time of 0 s or more after the log's first sample");
+        }
+    }
+    if let (Some(a), Some(b)) = (args.from_s, args.to_s)
+        && a >= b
+    {
+        bail!("--from-s {a} s must be before --to-s {b} s");
+    }
     let selection = match &args.sections {
         Some(path) => Selection::Sections(sections(path, &args.static_sections)?),
         None if !args.static_sections.is_empty() => bail!("--static needs --sections"),
@@ -117,6 +134,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         selection,
         kalibr,
         source: args.log.display(),
+        allow_motion: args.allow_motion,
     };
     let mut reader = args.log.open()?;
     let bar = progress(reader.as_ref(), "calibrate");
