@@ -1,8 +1,9 @@
 //! `mimu allan --kalibr`: one imu.yaml per IMU of a multi-IMU log (or Kalibr's chain layout),
 //! the random walk from the slope line or its upper bound where the fit has none, the channels
-//! and sensors left out named, and no output left behind when one of them cannot be written.
+//! and sensors left out named, no output (yaml, --json or --plot) left behind when one of them
+//! cannot be written, and each IMU's `update_rate` its own.
 mod common;
-use common::{mimu, ok, simulate_paper, stderr, tmp};
+use common::{data_dir, mimu, ok, simulate_paper, stderr, tmp};
 
 use std::path::Path;
 
@@ -146,4 +147,187 @@ fn accelerometers_where_present_and_all_or_nothing() {
         y1.contains("no accelerometer channel") && y1.contains("rostopic: /imu1"),
         "{y1}"
     );
+}
+
+/// Runs `mimu allan LOG ARGS` and asserts that it failed and that none of `outputs` exists.
+#[track_caller]
+fn refused_leaving_nothing(log: &Path, args: &[&str], outputs: &[std::path::PathBuf]) -> String {
+    let o = mimu(&[&["allan", log.to_str().unwrap()][..], args].concat());
+    let err = stderr(&o);
+    assert!(!o.status.success(), "{args:?} succeeded: {err}");
+    for p in outputs {
+        assert!(
+            std::fs::symlink_metadata(p).is_err(),
+            "{args:?}: {} was left: {err}",
+            p.display()
+        );
+    }
+    err
+}
+
+/// The entries of `dir`, names only.
+fn names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+#[test]
+fn json_and_plot_are_not_left_when_a_kalibr_file_fails() {
+    let dir = tmp("all-or-none");
+    let log = simulate(&dir);
+    let input = std::fs::read(&log).unwrap();
+    let s = |p: &std::path::PathBuf| p.to_str().unwrap().to_string();
+
+    // a directory in the place of the third IMU's yaml
+    let k3 = dir.join("k3");
+    std::fs::remove_dir_all(&k3).ok();
+    std::fs::create_dir_all(k3.join("imu-imu2.yaml")).unwrap();
+    let (json, plot) = (k3.join("a.json"), k3.join("p.svg"));
+    let yamls: Vec<_> = [0, 1, 3]
+        .iter()
+        .map(|i| k3.join(format!("imu-imu{i}.yaml")))
+        .collect();
+    let err = refused_leaving_nothing(
+        &log,
+        &[
+            "--kalibr",
+            &s(&k3.join("imu.yaml")),
+            "--json",
+            &s(&json),
+            "--plot",
+            &s(&plot),
+        ],
+        &[&[json.clone(), plot.clone()][..], &yamls].concat(),
+    );
+    assert!(err.contains("imu-imu2.yaml"), "{err}");
+    assert_eq!(names(&k3), ["imu-imu2.yaml"], "temporary files left");
+    assert!(k3.join("imu-imu2.yaml").is_dir());
+
+    // the Kalibr folder does not exist
+    let missing = Path::new("/nonexist-mimu-test");
+    assert!(!missing.exists());
+    let j1 = dir.join("j1.json");
+    let err = refused_leaving_nothing(
+        &log,
+        &["--kalibr", &s(&missing.join("x.yaml")), "--json", &s(&j1)],
+        std::slice::from_ref(&j1),
+    );
+    assert!(err.contains("nonexist-mimu-test"), "{err}");
+
+    #[cfg(unix)]
+    {
+        // the second IMU's yaml is a symlink to the input: refused, the input untouched
+        let k7 = dir.join("k7");
+        std::fs::remove_dir_all(&k7).ok();
+        std::fs::create_dir_all(&k7).unwrap();
+        std::os::unix::fs::symlink("../static.csv", k7.join("imu-imu1.yaml")).unwrap();
+        let (json, plot) = (k7.join("a.json"), k7.join("p.svg"));
+        let err = refused_leaving_nothing(
+            &log,
+            &[
+                "--kalibr",
+                &s(&k7.join("imu.yaml")),
+                "--json",
+                &s(&json),
+                "--plot",
+                &s(&plot),
+            ],
+            &[json, plot, k7.join("imu-imu0.yaml")],
+        );
+        assert!(err.contains("refusing to overwrite an input"), "{err}");
+        assert_eq!(names(&k7), ["imu-imu1.yaml"]);
+        assert_eq!(std::fs::read(&log).unwrap(), input, "the input changed");
+    }
+
+    // with nothing in the way all are written, and nothing else
+    let k8 = dir.join("k8");
+    std::fs::remove_dir_all(&k8).ok();
+    std::fs::create_dir_all(&k8).unwrap();
+    ok(&mimu(&[
+        "allan",
+        &s(&log),
+        "--kalibr",
+        &s(&k8.join("imu.yaml")),
+        "--json",
+        &s(&k8.join("a.json")),
+        "--plot",
+        &s(&k8.join("p.svg")),
+    ]));
+    let mut want = vec!["a.json".to_string(), "p.svg".into()];
+    want.extend((0..4).map(|i| format!("imu-imu{i}.yaml")));
+    want.sort();
+    assert_eq!(names(&k8), want);
+    assert!(
+        std::fs::read_to_string(k8.join("p.svg"))
+            .unwrap()
+            .contains("<svg")
+    );
+}
+
+/// `(n - 1) / (last - first)` of each topic's stamps in the bags' `expected.csv`.
+fn expected_rates() -> Vec<(String, f64)> {
+    let text = std::fs::read_to_string(data_dir("bags").join("expected.csv")).unwrap();
+    let mut stamps: Vec<(String, Vec<i64>)> = Vec::new();
+    for line in text.lines().skip(1) {
+        let mut f = line.split(',');
+        let (topic, ns) = (f.next().unwrap(), f.next().unwrap().parse().unwrap());
+        match stamps.iter_mut().find(|(t, _)| t == topic) {
+            Some((_, v)) => v.push(ns),
+            None => stamps.push((topic.to_string(), vec![ns])),
+        }
+    }
+    stamps
+        .into_iter()
+        .map(|(t, v)| {
+            let span = (v[v.len() - 1] - v[0]) as f64;
+            (t, (v.len() - 1) as f64 * 1e9 / span)
+        })
+        .collect()
+}
+
+#[test]
+fn each_imu_gets_the_rate_of_its_own_stamps() {
+    let rates = expected_rates();
+    assert_eq!(rates.len(), 2, "{rates:?}");
+    // the two topics' rates differ by far more than the tolerance below
+    assert!((rates[0].1 / rates[1].1 - 1.0).abs() > 1e-6, "{rates:?}");
+    let bag = data_dir("bags").join("ros1.bag");
+    let dir = tmp("bag-rates");
+    let yaml = dir.join("imu.yaml");
+    ok(&mimu(&[
+        "allan",
+        bag.to_str().unwrap(),
+        "--kalibr",
+        yaml.to_str().unwrap(),
+    ]));
+    for (topic, rate) in &rates {
+        let p = dir.join(format!("imu-{}.yaml", topic.trim_start_matches('/')));
+        let y = std::fs::read_to_string(&p).unwrap();
+        assert!(y.contains(&format!("rostopic: {topic}\n")), "{y}");
+        let got = value(&y, "update_rate");
+        assert!((got / rate - 1.0).abs() < 1e-12, "{topic}: {got} vs {rate}");
+    }
+    let chain = dir.join("chain.yaml");
+    ok(&mimu(&[
+        "allan",
+        bag.to_str().unwrap(),
+        "--kalibr",
+        chain.to_str().unwrap(),
+        "--kalibr-layout",
+        "chain",
+    ]));
+    let y = std::fs::read_to_string(&chain).unwrap();
+    let got: Vec<f64> = y
+        .lines()
+        .filter(|l| l.trim_start().starts_with("update_rate"))
+        .map(|l| value(l, "update_rate"))
+        .collect();
+    assert_eq!(got.len(), 2, "{y}");
+    for (g, (topic, rate)) in got.iter().zip(&rates) {
+        assert!((g / rate - 1.0).abs() < 1e-12, "{topic}: {g} vs {rate}");
+    }
 }

@@ -148,8 +148,6 @@ pub type UnitChannel = (Channel, String, f64);
 pub struct Channels {
     /// Every channel with its unit and rate.
     pub channels: Vec<UnitChannel>,
-    /// The first table's rate \[Hz\] (the Kalibr yaml's `update_rate`).
-    pub first_rate_hz: f64,
     /// What the reader decided or assumed, one sentence each.
     pub notes: Vec<String>,
 }
@@ -304,7 +302,6 @@ fn resolve_units(
 pub fn load(req: &ChannelRequest) -> Result<Channels> {
     let mut notes = Vec::new();
     let (tables, picked) = read_tables(req, &mut notes)?;
-    let first_rate_hz = tables.first().map_or(0.0, |t| t.rate_hz);
     let channels: Vec<(Channel, f64)> = tables
         .into_iter()
         .flat_map(|t| {
@@ -320,11 +317,7 @@ pub fn load(req: &ChannelRequest) -> Result<Channels> {
         &mut notes,
     )?;
     let channels = resolve_units(req, channels, &mut notes)?;
-    Ok(Channels {
-        channels,
-        first_rate_hz,
-        notes,
-    })
+    Ok(Channels { channels, notes })
 }
 
 /// Difference terms above which `--taus all` gets a note on its cost (about 20 s on one core

@@ -1,5 +1,5 @@
 //! Kalibr `imu.yaml` noise models from `mimu allan`'s fits: one file per IMU, or Kalibr's chain
-//! layout (`imu0:`, `imu1:`, ... in one file), all written or none.
+//! layout (`imu0:`, `imu1:`, ... in one file), to be written all or none ([`crate::paths::Staged`]).
 //!
 //! The channels are grouped into IMUs by name: `imu0.gx`, `imu0_ax` and `/imu/data_gz` belong to
 //! the IMU before the axis suffix (`gx gy gz ax ay az`); a bare `gx` to `imu0`. Per IMU and
@@ -23,7 +23,7 @@ use mimu_allan::fit::Term;
 
 use crate::allan_channels::imu_of;
 use crate::allan_report::{ChannelResult, Kind, kind_of};
-use crate::error::{Error, Result, fail};
+use crate::error::{Result, fail};
 
 /// Where the models go.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -46,6 +46,10 @@ struct Sensor {
 #[derive(Debug)]
 struct Imu {
     name: String,
+    /// The rate its first channel was analysed at \[Hz\] (its `update_rate`).
+    rate_hz: f64,
+    /// Channels analysed at another rate, with theirs.
+    other_rates: Vec<(String, f64)>,
     gyro: Sensor,
     accel: Sensor,
 }
@@ -85,11 +89,20 @@ fn group(results: &[ChannelResult]) -> Vec<Imu> {
             Kind::Other => continue,
         };
         let name = imu_of(&r.name);
+        let rate_hz = r.analysis.rate_hz;
         let at = match imus.iter().position(|i| i.name == name) {
-            Some(at) => at,
+            Some(at) => {
+                let imu = &mut imus[at];
+                if (rate_hz - imu.rate_hz).abs() > 1e-9 * imu.rate_hz.abs() {
+                    imu.other_rates.push((r.name.clone(), rate_hz));
+                }
+                at
+            }
             None => {
                 imus.push(Imu {
                     name,
+                    rate_hz,
+                    other_rates: Vec::new(),
                     gyro: Sensor::default(),
                     accel: Sensor::default(),
                 });
@@ -126,7 +139,7 @@ fn group(results: &[ChannelResult]) -> Vec<Imu> {
 }
 
 /// The yaml lines of one IMU (indented by `indent`), with its comments.
-fn imu_text(imu: &Imu, index: usize, rate_hz: f64, indent: &str) -> Result<String> {
+fn imu_text(imu: &Imu, index: usize, indent: &str) -> Result<String> {
     let mut y = String::new();
     if imu.gyro.used.is_empty() {
         fail!(
@@ -189,15 +202,21 @@ fn imu_text(imu: &Imu, index: usize, rate_hz: f64, indent: &str) -> Result<Strin
         format!("/imu{index}")
     };
     let _ = writeln!(y, "{indent}rostopic: {topic}");
-    let _ = writeln!(y, "{indent}update_rate: {rate_hz}  # Hz");
+    for (name, rate_hz) in &imu.other_rates {
+        let _ = writeln!(
+            y,
+            "{indent}# {name} was analysed at {rate_hz} Hz, not the update_rate below"
+        );
+    }
+    let _ = writeln!(y, "{indent}update_rate: {}  # Hz", imu.rate_hz);
     Ok(y)
 }
 
-/// The files to write: `(path, text)` for `layout` at `path`, the header naming `input`.
-/// Nothing is written; an IMU that cannot be modelled is an error for the whole set.
+/// The files to write: `(path, text)` for `layout` at `path`, the header naming `input`; each
+/// IMU's `update_rate` is the rate its channels were analysed at. Nothing is written; an IMU
+/// that cannot be modelled is an error for the whole set.
 pub fn kalibr_files(
     results: &[ChannelResult],
-    rate_hz: f64,
     input: &Path,
     path: &Path,
     layout: KalibrLayout,
@@ -220,20 +239,19 @@ pub fn kalibr_files(
             let mut y = header;
             for (i, imu) in imus.iter().enumerate() {
                 let _ = writeln!(y, "imu{i}:\n  # channels of {}", imu.name);
-                y += &imu_text(imu, i, rate_hz, "  ")?;
+                y += &imu_text(imu, i, "  ")?;
             }
             Ok(vec![(path.to_path_buf(), y)])
         }
         KalibrLayout::Files if imus.len() == 1 => {
-            let y = header + &imu_text(&imus[0], 0, rate_hz, "")?;
+            let y = header + &imu_text(&imus[0], 0, "")?;
             Ok(vec![(path.to_path_buf(), y)])
         }
         KalibrLayout::Files => imus
             .iter()
             .enumerate()
             .map(|(i, imu)| {
-                let y = format!("{header}# channels of {}\n", imu.name)
-                    + &imu_text(imu, i, rate_hz, "")?;
+                let y = format!("{header}# channels of {}\n", imu.name) + &imu_text(imu, i, "")?;
                 Ok((per_imu_path(path, &imu.name), y))
             })
             .collect(),
@@ -268,67 +286,4 @@ pub fn per_imu_path(path: &Path, name: &str) -> PathBuf {
         None => format!("{stem}-{clean}"),
     };
     path.with_file_name(name)
-}
-
-/// Writes every file or none: each to a temporary file beside it first, then all renamed; on a
-/// failure the temporary files and the outputs already renamed are removed, so no output of
-/// the set is left.
-pub fn write_all_or_none(files: &[(PathBuf, String)]) -> Result<()> {
-    let temp = |p: &Path| {
-        let mut name = p.file_name().unwrap_or_default().to_os_string();
-        name.push(".mimu-partial");
-        p.with_file_name(name)
-    };
-    let mut left = Vec::new();
-    let mut result = Ok(());
-    for (path, text) in files {
-        let t = temp(path);
-        if let Err(e) = std::fs::write(&t, text) {
-            result = Err(Error::invalid(format!("writing {}: {e}", path.display())));
-            break;
-        }
-        left.push(t);
-    }
-    if result.is_ok() {
-        for (k, (path, _)) in files.iter().enumerate() {
-            if let Err(e) = std::fs::rename(&left[k], path) {
-                result = Err(Error::invalid(format!("writing {}: {e}", path.display())));
-                break;
-            }
-            left[k] = path.clone();
-        }
-    }
-    if result.is_err() {
-        for t in &left {
-            let _ = std::fs::remove_file(t);
-        }
-    }
-    result
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn nothing_is_left_when_a_write_fails() {
-        let dir = std::env::temp_dir().join(format!("mimu-kalibr-all-{}", std::process::id()));
-        std::fs::create_dir_all(&dir).unwrap();
-        let good = dir.join("a.yaml");
-        let bad = dir.join("no-such-dir").join("b.yaml");
-        let r = write_all_or_none(&[(good.clone(), "a".into()), (bad, "b".into())]);
-        assert!(r.is_err());
-        assert!(!good.exists());
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 0);
-        // the second cannot be renamed (a directory is in its place): the first is removed too
-        let blocked = dir.join("c.yaml");
-        std::fs::create_dir(&blocked).unwrap();
-        let r = write_all_or_none(&[(good.clone(), "a".into()), (blocked.clone(), "c".into())]);
-        assert!(r.is_err());
-        assert!(!good.exists() && blocked.is_dir());
-        assert_eq!(std::fs::read_dir(&dir).unwrap().count(), 1);
-        std::fs::remove_dir(&blocked).unwrap();
-        write_all_or_none(&[(good.clone(), "a".into())]).unwrap();
-        assert_eq!(std::fs::read_to_string(&good).unwrap(), "a");
-    }
 }

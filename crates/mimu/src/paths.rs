@@ -7,9 +7,13 @@
 //! unix (by its canonical path elsewhere); an output that does not exist yet by its canonical
 //! parent directory and its file name. Two outputs of one run that are the same file are
 //! refused too. `-` (stdout or stdin) is never a file.
+//!
+//! A command with several outputs writes them all or none through [`Staged`]: each is written
+//! to a temporary file beside it, and only when every one is complete are they all renamed
+//! into place.
 use std::path::{Path, PathBuf};
 
-use crate::error::{Result, fail};
+use crate::error::{Error, Result, fail};
 
 /// A file a command reads or writes, with the option that named it (for the message).
 #[derive(Debug, Clone, Copy)]
@@ -69,8 +73,24 @@ fn output_identity(path: &Path) -> Option<Identity> {
     if let Some(id) = existing(path) {
         return Some(id);
     }
-    let mut target = path.to_path_buf();
     // a dangling symlink: File::create writes its target
+    let target = link_target(path);
+    if let Some(id) = existing(&target) {
+        return Some(id);
+    }
+    let name = target.file_name()?;
+    let parent = match target.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let parent = std::fs::canonicalize(parent).ok()?;
+    Some(Identity::Path(parent.join(name)))
+}
+
+/// The file a write to `path` reaches: `path` itself, or where its chain of symlinks ends
+/// (up to 32 links), as `File::create` follows it.
+fn link_target(path: &Path) -> PathBuf {
+    let mut target = path.to_path_buf();
     for _ in 0..32 {
         match std::fs::read_link(&target) {
             Ok(next) => {
@@ -82,16 +102,7 @@ fn output_identity(path: &Path) -> Option<Identity> {
             Err(_) => break,
         }
     }
-    if let Some(id) = existing(&target) {
-        return Some(id);
-    }
-    let name = target.file_name()?;
-    let parent = match target.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let parent = std::fs::canonicalize(parent).ok()?;
-    Some(Identity::Path(parent.join(name)))
+    target
 }
 
 /// Refuses a run whose outputs include one of its inputs, or the same file twice.
@@ -131,6 +142,117 @@ pub fn check_outputs(inputs: &[Named], outputs: &[Named]) -> Result<()> {
         seen.push((*out, id));
     }
     Ok(())
+}
+
+/// Outputs written all or none. Each output's content goes first to a temporary file beside
+/// it, `STEM.mimu-partial.EXT` (the extension kept, so a writer that picks its format by the
+/// extension, like the plots, writes the right one; never an existing file), and
+/// [`Staged::commit`] renames them all into place. If an output cannot be staged, or one
+/// rename fails, the temporary files and the outputs already renamed are removed, so no output
+/// of the set is left; dropping a `Staged` without committing removes its temporary files.
+///
+/// An output that is a symlink is written where it points, as a plain write would. An output
+/// that is a directory is refused when it is staged, before anything is renamed.
+///
+/// # Examples
+/// ```
+/// let dir = std::env::temp_dir().join(format!("mimu-staged-doc-{}", std::process::id()));
+/// std::fs::create_dir_all(&dir).unwrap();
+/// let mut out = mimu::paths::Staged::new();
+/// out.write(&dir.join("a.json"), "{}\n").unwrap();
+/// let plot = out.path_for(&dir.join("p.svg")).unwrap(); // render to this path
+/// assert_eq!(plot.extension().unwrap(), "svg");
+/// std::fs::write(&plot, "<svg/>").unwrap();
+/// assert!(!dir.join("a.json").exists());
+/// out.commit().unwrap();
+/// assert!(dir.join("a.json").exists() && dir.join("p.svg").exists());
+/// # std::fs::remove_dir_all(&dir).unwrap();
+/// ```
+#[derive(Debug, Default)]
+pub struct Staged {
+    /// Per output: the path as given (for messages), where it goes, its temporary file.
+    files: Vec<(PathBuf, PathBuf, PathBuf)>,
+}
+
+impl Staged {
+    /// No outputs yet.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A new, empty temporary file for the output `path`: write its content there (by path),
+    /// then [`commit`](Self::commit). Fails, leaving nothing new behind, if `path` is a
+    /// directory or the file cannot be created (no such folder, no permission).
+    pub fn path_for(&mut self, path: &Path) -> Result<PathBuf> {
+        let dest = link_target(path);
+        if dest.is_dir() {
+            fail!("writing {}: a directory is in its place", path.display());
+        }
+        let stem = dest
+            .file_stem()
+            .map_or("out".into(), |s| s.to_string_lossy().into_owned());
+        let ext = dest
+            .extension()
+            .map(|e| format!(".{}", e.to_string_lossy()))
+            .unwrap_or_default();
+        for k in 1..=100 {
+            let tag = if k == 1 {
+                String::new()
+            } else {
+                format!("-{k}")
+            };
+            let temp = dest.with_file_name(format!("{stem}.mimu-partial{tag}{ext}"));
+            match std::fs::OpenOptions::new()
+                .write(true)
+                .create_new(true)
+                .open(&temp)
+            {
+                Ok(_) => {
+                    self.files.push((path.to_path_buf(), dest, temp.clone()));
+                    return Ok(temp);
+                }
+                Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+                Err(e) => fail!("writing {}: {e}", path.display()),
+            }
+        }
+        fail!(
+            "writing {}: no free name for its temporary file beside it",
+            path.display()
+        )
+    }
+
+    /// Stages `contents` as the output `path`.
+    pub fn write(&mut self, path: &Path, contents: impl AsRef<[u8]>) -> Result<()> {
+        let temp = self.path_for(path)?;
+        std::fs::write(&temp, contents)
+            .map_err(|e| Error::invalid(format!("writing {}: {e}", path.display())))
+    }
+
+    /// Renames every staged output into place, or, on the first failure, removes the outputs
+    /// already renamed and every temporary file.
+    pub fn commit(mut self) -> Result<()> {
+        let files = std::mem::take(&mut self.files);
+        for (k, (given, dest, temp)) in files.iter().enumerate() {
+            if let Err(e) = std::fs::rename(temp, dest) {
+                for (_, done, _) in &files[..k] {
+                    let _ = std::fs::remove_file(done);
+                }
+                for (_, _, left) in &files[k..] {
+                    let _ = std::fs::remove_file(left);
+                }
+                fail!("writing {}: {e}", given.display());
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        for (_, _, temp) in &self.files {
+            let _ = std::fs::remove_file(temp);
+        }
+    }
 }
 
 #[cfg(test)]
@@ -190,5 +312,69 @@ mod tests {
         .unwrap_err()
         .to_string();
         assert!(err.contains("same file"), "{err}");
+    }
+
+    #[test]
+    fn nothing_is_left_when_an_output_fails() {
+        let d = dir("staged");
+        let good = d.join("a.yaml");
+        let plot = d.join("p.svg");
+        // the second cannot be created (no such folder): the first is not left
+        let mut out = Staged::new();
+        out.write(&good, "a").unwrap();
+        assert!(
+            out.write(&d.join("no-such-dir").join("b.yaml"), "b")
+                .is_err()
+        );
+        drop(out);
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 0);
+        // a directory in the place of one is refused before anything is renamed
+        let blocked = d.join("c.yaml");
+        std::fs::create_dir(&blocked).unwrap();
+        let mut out = Staged::new();
+        out.write(&good, "a").unwrap();
+        let err = out.write(&blocked, "c").unwrap_err().to_string();
+        assert!(err.contains("c.yaml") && err.contains("directory"), "{err}");
+        drop(out);
+        assert!(!good.exists() && blocked.is_dir());
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
+        // a rename that fails (the directory appears after staging) removes the outputs
+        // already renamed and the temporary files
+        std::fs::remove_dir(&blocked).unwrap();
+        let mut out = Staged::new();
+        out.write(&good, "a").unwrap();
+        let temp = out.path_for(&plot).unwrap();
+        assert_eq!(temp.extension().unwrap(), "svg");
+        out.write(&blocked, "c").unwrap();
+        std::fs::create_dir(&blocked).unwrap();
+        assert!(out.commit().is_err());
+        assert!(!good.exists() && !plot.exists() && blocked.is_dir());
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 1);
+        std::fs::remove_dir(&blocked).unwrap();
+        // a temporary name that is taken is never overwritten
+        std::fs::write(d.join("a.mimu-partial.yaml"), "mine").unwrap();
+        let mut out = Staged::new();
+        out.write(&good, "a").unwrap();
+        out.commit().unwrap();
+        assert_eq!(std::fs::read_to_string(&good).unwrap(), "a");
+        assert_eq!(
+            std::fs::read_to_string(d.join("a.mimu-partial.yaml")).unwrap(),
+            "mine"
+        );
+        assert_eq!(std::fs::read_dir(&d).unwrap().count(), 2);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_staged_symlink_output_is_written_where_it_points() {
+        let d = dir("staged-link");
+        let link = d.join("link.json");
+        std::fs::remove_file(&link).ok();
+        std::os::unix::fs::symlink("target.json", &link).unwrap();
+        let mut out = Staged::new();
+        out.write(&link, "x").unwrap();
+        out.commit().unwrap();
+        assert!(std::fs::symlink_metadata(&link).unwrap().is_symlink());
+        assert_eq!(std::fs::read_to_string(d.join("target.json")).unwrap(), "x");
     }
 }

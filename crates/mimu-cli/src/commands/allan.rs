@@ -6,12 +6,12 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
-use mimu::allan_kalibr::{KalibrLayout, kalibr_files, write_all_or_none};
+use mimu::allan_kalibr::{KalibrLayout, kalibr_files};
 use mimu::allan_report::{Settings, analyze, file_name, oadev_series, table_text, to_json};
 use mimu::plot::allan::plot_allan;
 use mimu_allan::{DataKind, Deviation, Options, TauGrid};
 
-use super::paths::{Named, check_outputs, some};
+use super::paths::{Named, Staged, check_outputs, some};
 
 use mimu::allan_channels::{self, ChannelRequest, UnitMap};
 use mimu::allan_input::OnGap;
@@ -76,7 +76,8 @@ pub struct Args {
     pub plot: Option<PathBuf>,
     /// Write a Kalibr imu.yaml (noise densities and random walks in Kalibr's units): PATH
     /// for a log of one IMU, one `STEM-IMU.EXT` beside PATH per IMU for several (see
-    /// --kalibr-layout). All are written or none.
+    /// --kalibr-layout), each with the rate of its IMU's channels as `update_rate`. These
+    /// files, --json and --plot are all written or none.
     #[arg(long, value_name = "PATH")]
     pub kalibr: Option<PathBuf>,
     /// `files`: one imu.yaml per IMU; `chain`: one file in Kalibr's chain layout (imu0:,
@@ -220,49 +221,59 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         taus: args.taus.clone(),
         ci: args.ci,
     };
+    // Every output's content first, then every path checked, then all written or none.
     let json_to_stdout = args.json.as_deref().is_some_and(|p| p == Path::new("-"));
-    if let Some(path) = &args.json {
-        let mut doc = to_json(&results, &settings);
-        doc["motion"] = allan_motion::to_json(&motion);
-        let text = serde_json::to_string_pretty(&doc)?;
-        if json_to_stdout {
-            let mut out = std::io::stdout().lock();
-            writeln!(out, "{text}")?;
-        } else {
-            std::fs::write(path, text + "\n")
-                .with_context(|| format!("writing {}", path.display()))?;
+    let json = match &args.json {
+        Some(_) => {
+            let mut doc = to_json(&results, &settings);
+            doc["motion"] = allan_motion::to_json(&motion);
+            Some(serde_json::to_string_pretty(&doc)? + "\n")
         }
-    }
-    if !json_to_stdout {
-        let mut out = std::io::stdout().lock();
-        out.write_all(table_text(&results, &settings).as_bytes())?;
+        None => None,
+    };
+    let series = match &args.plot {
+        Some(_) => {
+            let series = oadev_series(&results);
+            if series.is_empty() {
+                bail!("--plot draws OADEV: add oadev to --dev");
+            }
+            series
+        }
+        None => Vec::new(),
+    };
+    let kalibr = match &args.kalibr {
+        Some(path) => kalibr_files(&results, &args.input, path, args.kalibr_layout)?,
+        None => Vec::new(),
+    };
+    let mut named: Vec<Named> = [some("--json", &args.json), some("--plot", &args.plot)]
+        .into_iter()
+        .flatten()
+        .collect();
+    named.extend(kalibr.iter().map(|(p, _)| Named::new("--kalibr", p)));
+    check_outputs(&[Named::new("INPUT", &args.input)], &named)?;
+    let mut staged = Staged::new();
+    if let (Some(path), Some(text)) = (&args.json, &json)
+        && !json_to_stdout
+    {
+        staged.write(path, text)?;
     }
     if let Some(path) = &args.plot {
-        let series = oadev_series(&results);
-        if series.is_empty() {
-            bail!("--plot draws OADEV: add oadev to --dev");
-        }
         let title = format!("Root Allan variance (OADEV), {}", file_name(&args.input));
-        plot_allan(path, &title, args.ci, &series)?;
+        let temp = staged.path_for(path)?;
+        plot_allan(&temp, &title, args.ci, &series)
+            .with_context(|| format!("--plot {}", path.display()))?;
     }
-    if let Some(path) = &args.kalibr {
-        let files = kalibr_files(
-            &results,
-            loaded.first_rate_hz,
-            &args.input,
-            path,
-            args.kalibr_layout,
-        )?;
-        let mut named: Vec<Named> = [some("--json", &args.json), some("--plot", &args.plot)]
-            .into_iter()
-            .flatten()
-            .collect();
-        named.extend(files.iter().map(|(p, _)| Named::new("--kalibr", p)));
-        check_outputs(&[Named::new("INPUT", &args.input)], &named)?;
-        write_all_or_none(&files)?;
-        for (p, _) in &files {
-            eprintln!("wrote Kalibr noise model {}", p.display());
-        }
+    for (path, text) in &kalibr {
+        staged.write(path, text)?;
+    }
+    staged.commit()?;
+    for (p, _) in &kalibr {
+        eprintln!("wrote Kalibr noise model {}", p.display());
+    }
+    let mut out = std::io::stdout().lock();
+    match (&json, json_to_stdout) {
+        (Some(text), true) => out.write_all(text.as_bytes())?,
+        _ => out.write_all(table_text(&results, &settings).as_bytes())?,
     }
     Ok(ExitCode::SUCCESS)
 }
