@@ -23,10 +23,13 @@
 //!   `sigma_v^2/N + sigma_w^2 (N-1)(2N-1)/(6N)`, minimised near
 //!   `N_opt = sqrt(3 sigma_v^2/sigma_w^2 + 1/2)` ([`noise_optimum_k1`]), i.e. `N_opt / fs =
 //!   sqrt(3) ARW / RRW`, the tau at the minimum of the Allan variance `N^2/tau + K^2 tau/3`;
-//! - [`residual_rule`], from data alone: with `V^2(N) = mean (y - x_N)^2`,
-//!   `MSE(N) ~ V^2(N) - sigma_v^2 + 2 sigma_v^2 NPG(N)` (because `E[v_n x_N,n] = h_0 sigma_v^2`
-//!   and `h_0 = NPG` for a least-squares fit at p = 0). This corrects the published rule
-//!   (argmin dV/dN), which works for K = 2 but fails for K = 1.
+//! - [`residual_rule`], from data alone, for the filter of shift p: with
+//!   `V^2(N, p) = mean (y_{n+p} - x_n)^2` (`x_n` the estimate of time n + p),
+//!   `MSE(N, p) ~ V^2(N, p) - sigma_v^2 + 2 sigma_v^2 h_{-p}` (because
+//!   `E[v_{n+p} x_n] = h_{-p} sigma_v^2`, and `h_{-p} = NPG(N, p)` for a least-squares fit
+//!   evaluated at a sample of its window, -(N-1) <= p <= 0; `h_{-p} = 0` for p > 0, the
+//!   predicted sample is not in the window). This corrects the published rule (argmin dV/dN),
+//!   which works for K = 2 but fails for K = 1.
 //!
 //! Host-side planning arithmetic in f64 (no heap; the residual scan is O(1) per sample per N
 //! through running sums).
@@ -292,10 +295,45 @@ pub fn allan_minimum_tau_s(arw_deg_per_sqrt_s: f64, rrw_dps_per_sqrt_s: f64) -> 
 /// Samples after which the running sums are recomputed exactly.
 const RESYNC: usize = 4096;
 
-/// The data-driven MSE estimate of the filter `cfg` on measurements `y` with white-noise
-/// variance `sigma_v2`: `V^2(N) - sigma_v^2 + 2 sigma_v^2 NPG(N)`, with `V^2` the mean squared
-/// residual `(y_n - x_N,n)^2` over `n >= first` (`first >= N - 1`; pass the largest candidate's
-/// N - 1 so every horizon is scored on the same samples). Returns `None` if no sample is scored.
+/// The shortest horizon the filter of order K and shift p accepts ([`PolyConfig::validate`]):
+/// `N > K` and `p >= -(N-1)`, i.e. `N >= max(K + 1, 1 - p)` (a smoothing shift needs
+/// `N > |p|`).
+///
+/// # Examples
+/// ```
+/// use mimu_core::horizon::shortest_horizon;
+/// assert_eq!(shortest_horizon(1, 0), 2);
+/// assert_eq!(shortest_horizon(1, -15), 16);
+/// assert_eq!(shortest_horizon(3, 5), 4);
+/// ```
+pub fn shortest_horizon(order: usize, shift: i32) -> usize {
+    (order + 1).max(1 + shift.min(0).unsigned_abs() as usize)
+}
+
+/// The data-driven MSE estimate of the filter `cfg` (order K, horizon N, shift p) on
+/// measurements `y` with white-noise variance `sigma_v2`.
+///
+/// With `y_n = s_n + v_n` (v white, variance `sigma_v^2`, independent of the motion s), the
+/// filter's output `x_n = sum_{j<N} h_j y_{n-j}` estimates `s_{n+p}`; its error is
+/// `e_n = x_n - s_{n+p}` and the residual against the measurement of that time is
+/// `r_n = y_{n+p} - x_n = v_{n+p} - e_n`, so
+///
+/// ```text
+/// V^2(N, p) = E r_n^2 = sigma_v^2 - 2 E[v_{n+p} e_n] + MSE(N, p)
+/// E[v_{n+p} e_n] = h_{-p} sigma_v^2          (-(N-1) <= p <= 0: the tap on y_{n+p})
+///                = 0                         (p > 0: y_{n+p} is not in the window)
+/// MSE(N, p)      = V^2(N, p) - sigma_v^2 + 2 sigma_v^2 h_{-p}
+/// ```
+///
+/// For a least-squares fit evaluated at one of its own samples (`u_p = u_j` at `j = -p`),
+/// `h_{-p} = phi(u_p)^T A^-1 phi(u_p) = sum_j h_j^2 = NPG(N, p)`. Of the MSE,
+/// `sigma_v^2 NPG(N, p)` is the noise the filter passes and the rest the error of its lag on
+/// the motion. For K = 1 (`h_j = 1/N`) a linear trend `s_n = a n` is estimated with the bias
+/// `-a ((N-1)/2 + p)`: none at the centred `p = -(N-1)/2`.
+///
+/// `V^2` is the mean over the window ends `n` from `first` (`>= N - 1`; pass the largest
+/// candidate's N - 1 so every horizon is scored on the same samples) to the last with
+/// `n + p` in `y`. Returns `None` if no sample is scored.
 ///
 /// # Examples
 /// ```
@@ -306,6 +344,12 @@ const RESYNC: usize = 4096;
 /// let cfg = PolyConfig { order: 2, horizon: 10, shift: 0 };
 /// let m = residual_mse(&y, &cfg, 0.0, 9).unwrap().unwrap();
 /// assert!(m.abs() < 1e-18);
+/// // the centred moving average (K = 1, N = 11, p = -5) has no lag on a ramp either
+/// let centred = PolyConfig { order: 1, horizon: 11, shift: -5 };
+/// assert!(residual_mse(&y, &centred, 0.0, 10).unwrap().unwrap() < 1e-18);
+/// // while at p = 0 it lags (N-1)/2 = 5 samples: 2.5 units of the ramp
+/// let lagging = PolyConfig { shift: 0, ..centred };
+/// assert!((residual_mse(&y, &lagging, 0.0, 10).unwrap().unwrap() - 6.25).abs() < 1e-9);
 /// ```
 pub fn residual_mse(
     y: &[f64],
@@ -315,10 +359,14 @@ pub fn residual_mse(
 ) -> Result<Option<f64>, UfirError> {
     let e = eval(cfg)?;
     let n = cfg.horizon;
+    let p = i64::from(cfg.shift);
     let first = first.max(n - 1);
-    if y.len() <= first {
+    // the window ends whose target n + p is a sample of y (n + p >= 0 as p >= -(N-1))
+    let ahead = p.max(0) as usize;
+    if y.len() <= first + ahead {
         return Ok(None);
     }
+    let ends = first..y.len() - ahead;
     // h_j = c0 + c1 j + c2 j^2 exactly (degree K - 1 in j)
     let (h0, h1, h2) = (e.tap(0), e.tap(1), if n > 2 { e.tap(2) } else { 0.0 });
     let (c0, c1, c2) = match cfg.order {
@@ -345,7 +393,7 @@ pub fn residual_mse(
     let (mut s0, mut s1, mut s2) = exact(first);
     let mut sum = 0.0;
     let mut count = 0usize;
-    for end in first..y.len() {
+    for end in ends {
         if end > first {
             if (end - first).is_multiple_of(RESYNC) {
                 (s0, s1, s2) = exact(end);
@@ -359,21 +407,26 @@ pub fn residual_mse(
             }
         }
         let x = c0 * s0 + c1 * s1 + c2 * s2;
-        let r = y[end] - x;
+        // the measurement of the time x estimates
+        let r = y[(end as i64 + p) as usize] - x;
         sum += r * r;
         count += 1;
     }
     let v2 = sum / count as f64;
-    Ok(Some(v2 - sigma_v2 + 2.0 * sigma_v2 * npg(cfg)?))
+    // h_{-p}: the tap on y_{n+p} (= NPG(N, p) for -(N-1) <= p <= 0), none when predicting
+    let h_target = if p <= 0 { e.tap((-p) as usize) } else { 0.0 };
+    Ok(Some(v2 - sigma_v2 + 2.0 * sigma_v2 * h_target))
 }
 
-/// The residual rule: over `horizons` (increasing), the N minimising the summed
-/// [`residual_mse`] of every channel in `channels` (e.g. the three fused axes, each with its
-/// own sigma_v^2), all scored from the same first sample. Returns the N and its MSE estimate;
+/// The residual rule: over `horizons` (increasing; each valid for `shift`, at least
+/// [`shortest_horizon`]), the N minimising the summed [`residual_mse`] of the filter of order
+/// `order` and shift `shift` over every channel in `channels` (e.g. the three fused axes, each
+/// with its own sigma_v^2), all scored on the same samples. Returns the N and its MSE estimate;
 /// `None` if the data are too short for the longest horizon.
 pub fn residual_rule(
     channels: &[(&[f64], f64)],
     order: usize,
+    shift: i32,
     horizons: &[usize],
 ) -> Result<Option<(usize, f64)>, UfirError> {
     let first = horizons
@@ -387,7 +440,7 @@ pub fn residual_rule(
         let cfg = PolyConfig {
             order,
             horizon: n,
-            shift: 0,
+            shift,
         };
         let mut total = 0.0;
         for (y, s2) in channels {

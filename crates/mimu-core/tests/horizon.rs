@@ -5,7 +5,7 @@ mod common;
 use common::Rng;
 use mimu_core::horizon::{
     Scenario, amplitude_rule, candidate, frequency_response, noise_optimum_k1, noise_rule,
-    residual_mse, residual_rule,
+    residual_mse, residual_rule, shortest_horizon,
 };
 use mimu_core::ufir::{PolyConfig, PolyUfirVec};
 
@@ -123,7 +123,7 @@ fn residual_rule_finds_the_true_optimum_within_one_sample() {
         let (truth, y) = walk(len, sigma_v, sigma_w, 17 + order as u64);
         let horizons: Vec<usize> = range.collect();
         let first = *horizons.last().unwrap() - 1;
-        let (n_res, mse) = residual_rule(&[(&y, sigma_v * sigma_v)], order, &horizons)
+        let (n_res, mse) = residual_rule(&[(&y, sigma_v * sigma_v)], order, 0, &horizons)
             .unwrap()
             .unwrap();
         // the true optimum, searched around the pick (the direct filter is O(N) per sample)
@@ -161,6 +161,71 @@ fn residual_rule_finds_the_true_optimum_within_one_sample() {
     assert_eq!(noise_rule(&[], 1.0, 0.0), None);
 }
 
+/// [`true_mse`] of the shifted filter: its output on the push of sample k estimates time
+/// k + p, scored for the window ends k from `first` whose target k + p is in the data.
+fn true_mse_shifted(y: &[f64], truth: &[f64], c: PolyConfig, first: usize) -> f64 {
+    let mut f = PolyUfirVec::<f64>::new(c).unwrap();
+    let p = i64::from(c.shift);
+    let (mut s, mut count) = (0.0, 0usize);
+    for (k, v) in y.iter().enumerate() {
+        let e = f.push(*v);
+        let target = k as i64 + p;
+        if k >= first && (target as usize) < truth.len() {
+            s += (e - truth[target as usize]).powi(2);
+            count += 1;
+        }
+    }
+    s / count as f64
+}
+
+#[test]
+fn residual_rule_with_a_shift_finds_the_true_optimum_of_that_shift() {
+    // The estimate of time n + p: the residual is taken against y_{n+p} and the noise it shares
+    // with the estimate is h_{-p} sigma_v^2 (NPG for p <= 0, none for p > 0). A p = 0 scan
+    // would pick another N (and, for p < 0, horizons the filter refuses).
+    let (sigma_v, len) = (1.0, 1_600_000);
+    for (order, shift, sigma_w) in [(1, -10i32, 0.0577), (1, 3, 0.0577), (2, -12, 0.2)] {
+        let (truth, y) = walk(len, sigma_v, sigma_w, 31 + shift.unsigned_abs() as u64);
+        let horizons: Vec<usize> = (shortest_horizon(order, shift)..=80).collect();
+        let first = *horizons.last().unwrap() - 1;
+        let (n_res, mse) = residual_rule(&[(&y, sigma_v * sigma_v)], order, shift, &horizons)
+            .unwrap()
+            .unwrap();
+        let c = |n| PolyConfig {
+            order,
+            horizon: n,
+            shift,
+        };
+        let lo = n_res.saturating_sub(8).max(horizons[0]);
+        let (n_true, mse_true) = (lo..=n_res + 8)
+            .map(|n| (n, true_mse_shifted(&y, &truth, c(n), first)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert!(
+            n_res.abs_diff(n_true) <= 2,
+            "K = {order} p = {shift}: residual rule {n_res}, true optimum {n_true}"
+        );
+        // the estimate is of the shifted filter's own error
+        let at_pick = true_mse_shifted(&y, &truth, c(n_res), first);
+        assert!(
+            (mse / at_pick - 1.0).abs() < 0.04 && at_pick / mse_true < 1.01,
+            "K = {order} p = {shift}: {mse} vs {at_pick} (best {mse_true})"
+        );
+        // the unshifted scan's optimum is not this shift's
+        let (n_p0, _) = residual_rule(&[(&y, 1.0)], order, 0, &horizons)
+            .unwrap()
+            .unwrap();
+        let unshifted = true_mse_shifted(&y, &truth, c(n_p0.max(horizons[0])), first);
+        eprintln!(
+            "K = {order} p = {shift}: rule N = {n_res} (MSE {mse:.4}, true {at_pick:.4}), true optimum N = {n_true} ({mse_true:.4}); p = 0 scan N = {n_p0} ({unshifted:.4})"
+        );
+    }
+    assert!(
+        residual_rule(&[(&[0.0; 100][..], 1.0)], 1, -15, &[10]).is_err(),
+        "N = 10 cannot reach 15 samples back"
+    );
+}
+
 #[test]
 fn published_derivative_rule_fails_for_k1_but_the_corrected_one_does_not() {
     // argmin dV/dN (the published rule) against the corrected MSE estimate, K = 1.
@@ -181,7 +246,9 @@ fn published_derivative_rule_fails_for_k1_but_the_corrected_one_does_not() {
         .min_by(|a, b| a.1.total_cmp(&b.1))
         .unwrap()
         .0;
-    let (n_res, _) = residual_rule(&[(&y, 1.0)], 1, &horizons).unwrap().unwrap();
+    let (n_res, _) = residual_rule(&[(&y, 1.0)], 1, 0, &horizons)
+        .unwrap()
+        .unwrap();
     assert!(
         n_res.abs_diff(n_true) <= 3,
         "residual rule {n_res}, true {n_true}"

@@ -69,8 +69,8 @@ impl FaultStage {
             Method::MmseUfir => {
                 let f = PolyUfirVec::<f64>::new(filter).map_err(|e| {
                     Error::invalid(format!(
-                        "--order {} --horizon {}: {e}",
-                        filter.order, filter.horizon
+                        "--order {} --horizon {} --shift {}: {e}",
+                        filter.order, filter.horizon, filter.shift
                     ))
                 })?;
                 Some([f.clone(), f.clone(), f])

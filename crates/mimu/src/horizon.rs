@@ -122,7 +122,7 @@ fn residual(req: &HorizonRequest, horizons: &[usize]) -> Result<Option<(usize, f
     }
     let fused = fuse_series(&log, &nz.fuse);
     let ch: Vec<(&[f64], f64)> = (0..3).map(|a| (&fused[a][..], nz.sigma_v2[a])).collect();
-    residual_rule(&ch, req.order, horizons).map_err(|e| Error::invalid(e.to_string()))
+    residual_rule(&ch, req.order, 0, horizons).map_err(|e| Error::invalid(e.to_string()))
 }
 
 /// Tabulates every horizon and applies the three rules.

@@ -175,7 +175,10 @@ impl Pipeline {
         };
         let chain = match config.method {
             Method::MmseUfir => Some(Box::new(FusionChain::new(&sensors, f).map_err(|e| {
-                Error::invalid(format!("--order {} --horizon {}: {e}", f.order, f.horizon))
+                Error::invalid(format!(
+                    "--order {} --horizon {} --shift {}: {e}",
+                    f.order, f.horizon, f.shift
+                ))
             })?)),
             _ => None,
         };

@@ -49,7 +49,9 @@ fn parse_horizon(s: &str) -> Result<HorizonArg, String> {
 }
 
 /// The horizon to run: `--horizon` checked against (or, `auto`, chosen on) the log's own motion
-/// for the mmse-ufir method; other methods take the number as it is.
+/// for the mmse-ufir method, for the filter of `--order` and `--shift` (the lag error and the
+/// noise of that filter, `mimu::horizon_check`); other methods take the number as it is. The
+/// figures are printed in the log's gyro unit.
 fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
     let given = match args.horizon {
         HorizonArg::Samples(n) => Some(n),
@@ -58,41 +60,63 @@ fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
     if args.method != Method::MmseUfir {
         return given.context("--horizon auto is for the mmse-ufir method");
     }
+    let (order, shift) = (args.order, args.shift);
     let mut reader = args.log.open()?;
     let log = mimu::methods::Loaded::read(reader.as_mut()).with_context(|| args.log.display())?;
-    let longest = (rate_hz.round() as usize).max(2 * given.unwrap_or(0));
-    let check =
-        mimu::horizon_check::check_horizon(&log, &args.calib, rate_hz, args.order, given, longest)?;
-    match (given, check) {
-        (None, None) => bail!("--horizon auto: the log is shorter than {longest} samples"),
-        (None, Some(c)) => {
-            eprintln!(
-                "--horizon auto: N = {} (the residual rule on this log's motion over N <= {longest}{}; \
-                 estimated output MSE {:.3e} (deg/s)^2 over x/y/z)",
-                c.best.0,
-                if c.best.0 == longest {
-                    ", at the edge: no motion here limits N"
-                } else {
-                    ""
-                },
-                c.best.1
-            );
-            Ok(c.best.0)
-        }
-        (Some(n), Some(c)) if c.lag_exceeds_noise() => {
-            eprintln!(
-                "note: at N = {n} the lag error on this log's own motion exceeds the noise the \
-                 filter removes (estimated output MSE {:.3e} > fused white noise {:.3e} (deg/s)^2, \
-                 x/y/z summed); the residual rule picks N = {} (MSE {:.3e}); --horizon auto uses it",
-                c.mse_dps2.unwrap_or(f64::NAN),
-                c.noise_dps2,
-                c.best.0,
-                c.best.1
-            );
-            Ok(n)
-        }
-        (Some(n), _) => Ok(n),
+    // up to a second of samples, twice the given N, and the centred window 1 - 2p for p < 0
+    let shortest = mimu_core::horizon::shortest_horizon(order, shift);
+    let longest = (rate_hz.round() as usize)
+        .max(2 * given.unwrap_or(0))
+        .max(2 * shortest);
+    let check = mimu::horizon_check::check_horizon(
+        &log,
+        &args.calib,
+        rate_hz,
+        order,
+        shift,
+        given,
+        longest,
+    )?;
+    let Some(c) = check else {
+        return match given {
+            Some(n) => Ok(n),
+            None => bail!(
+                "--horizon auto: the log is too short for N = {longest} at p = {shift} \
+                 ({longest} samples, and p more when predicting)"
+            ),
+        };
+    };
+    let unit = c.unit;
+    let u = |dps2: f64| c.in_unit2(dps2);
+    let Some(n) = given else {
+        eprintln!(
+            "--horizon auto: N = {} (the residual rule on this log's motion at p = {shift} over \
+             {shortest} <= N <= {longest}{}; estimated output MSE {:.3e} ({unit})^2 over x/y/z)",
+            c.best.0,
+            if c.best.0 == longest {
+                ", at the edge: no motion here limits N"
+            } else {
+                ""
+            },
+            u(c.best.1)
+        );
+        return Ok(c.best.0);
+    };
+    if c.lag_exceeds_noise() {
+        eprintln!(
+            "note: at N = {n}, p = {shift} the lag error on this log's own motion exceeds the \
+             noise the filter removes ({:.3e} > {:.3e} ({unit})^2; estimated output MSE {:.3e} > \
+             fused white noise {:.3e} ({unit})^2, x/y/z summed); the residual rule picks N = {} \
+             for p = {shift} (MSE {:.3e} ({unit})^2); --horizon auto uses it",
+            u(c.lag_error_dps2().unwrap_or(f64::NAN)),
+            u(c.noise_removed_dps2().unwrap_or(f64::NAN)),
+            u(c.mse_dps2.unwrap_or(f64::NAN)),
+            u(c.noise_dps2),
+            c.best.0,
+            u(c.best.1)
+        );
     }
+    Ok(n)
 }
 
 /// Arguments of `mimu fuse`.
@@ -114,8 +138,10 @@ pub struct Args {
     #[arg(long, default_value_t = 1)]
     pub order: usize,
     /// N, the UFIR horizon in samples (the paper's N_opt = 30), or `auto`: the N the residual
-    /// rule picks on this log's own motion (`mimu::horizon_check`). With mmse-ufir, fuse says
-    /// when the lag error of N on this log exceeds the noise it removes.
+    /// rule picks on this log's own motion for the --order and --shift given, among the N the
+    /// filter accepts for them (N > K, N > |p| when smoothing; `mimu::horizon_check`). With
+    /// mmse-ufir, fuse says when the lag error of N with that shift on this log exceeds the
+    /// noise it removes.
     #[arg(long, default_value = "30", value_parser = parse_horizon)]
     pub horizon: HorizonArg,
     /// p, the UFIR shift in samples: p < 0 smooths (output for time t + p / fs, written with
