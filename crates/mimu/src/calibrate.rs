@@ -324,6 +324,9 @@ fn keep_static(
     Ok(used)
 }
 
+/// One stretch of the log: per sensor (gyroscopes, then accelerometers) its samples.
+type Piece<'a> = Vec<&'a [[f64; 3]]>;
+
 /// Apart by more than this many white-noise standard deviations of one sample, two stretches
 /// at rest are not both at rest.
 const SAME_RATE_SIGMAS: f64 = 5.0;
@@ -378,13 +381,13 @@ fn same_rate(
 /// moving-variance test of [`crate::static_detect`] against one noise floor over all of them.
 fn check_at_rest(s: &Static, rate_hz: f64, source: &str) -> Result<()> {
     let options = StaticOptions::default();
-    let (starts, pieces): (Vec<f64>, Vec<Vec<&[[f64; 3]]>>) = s
+    let (starts, pieces): (Vec<f64>, Vec<Piece>) = s
         .segments
         .iter()
         .zip(&s.accel)
         .zip(&s.start_s)
         .map(|((seg, acc), t0)| (*t0, seg.iter().chain(acc).map(Vec::as_slice).collect()))
-        .filter(|(_, p): &(f64, Vec<&[[f64; 3]]>)| p.first().is_some_and(|x| x.len() >= 2))
+        .filter(|(_, p): &(f64, Piece)| p.first().is_some_and(|x| x.len() >= 2))
         .unzip();
     // too short for one window: nothing to test
     let Ok(noise) = measured_noise(&pieces, rate_hz, &options) else {
