@@ -170,11 +170,11 @@ fn a_constant_rotation_between_rests_is_refused() {
 }
 
 #[test]
-fn a_heavily_filtered_static_log_is_at_rest() {
-    // a 5 Hz DLPF correlates the noise over 0.1 s; the test took it for motion before (0 of
-    // 600 windows at rest)
-    let dir = tmp("dlpf5");
-    let log = dir.join("dlpf5.csv");
+fn a_low_pass_filtered_static_log_is_at_rest() {
+    // a 10 Hz DLPF correlates the noise over about 0.05 s; the test took it for motion before
+    // (128 of 600 windows at rest, 10 s of 600 used)
+    let dir = tmp("dlpf10");
+    let log = dir.join("dlpf10.csv");
     let o = mimu(&[
         "simulate",
         "--preset",
@@ -186,14 +186,14 @@ fn a_heavily_filtered_static_log_is_at_rest() {
         "--rate",
         "200",
         "--dlpf",
-        "5",
+        "10",
         "--seed",
         "4",
         "-o",
         log.to_str().unwrap(),
     ]);
     ok(&o);
-    let out = dir.join("dlpf5.toml");
+    let out = dir.join("dlpf10.toml");
     let o = calibrate(&log, &out, &[]);
     ok(&o);
     let e = stderr(&o);

@@ -396,6 +396,7 @@ fn check_at_rest(s: &Static, rate_hz: f64, source: &str) -> Result<()> {
     let (mut windows, mut moving, mut first) = (0, 0, Vec::new());
     for (piece, t0) in pieces.iter().zip(&starts) {
         let d = detect_static(piece, rate_hz, Some(&noise), &options)?;
+
         windows += d.windows;
         moving += d.moving_windows();
         let at_rest = |w: usize| {

@@ -188,6 +188,15 @@ impl Staged {
         if dest.is_dir() {
             fail!("writing {}: a directory is in its place", path.display());
         }
+        if let Some(dir) = dest.parent().filter(|d| !d.as_os_str().is_empty())
+            && !dir.is_dir()
+        {
+            fail!(
+                "{}: the folder {} does not exist",
+                path.display(),
+                dir.display()
+            );
+        }
         let stem = dest
             .file_stem()
             .map_or("out".into(), |s| s.to_string_lossy().into_owned());

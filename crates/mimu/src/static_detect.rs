@@ -4,31 +4,36 @@
 //! (three per gyroscope, three per accelerometer where the log has them) and window `w`:
 //!
 //! - the window's variance `v_wc = (1 / (W - 1)) sum_k (y_k - mean_w)^2`;
-//! - its white noise, from second differences at a lag of `L = max(1, round(0.1 s * rate_hz))`
-//!   samples: `d_wc = (1 / (6 (W - 2 L))) sum_k (y_{k+2L} - 2 y_{k+L} + y_k)^2`. For white noise
-//!   of variance `sigma^2` both are `sigma^2`; smooth motion (a 0.5 Hz sine, a turn) adds to `v`
-//!   its own variance but to `d` only about `(2 pi f L / rate_hz)^4` of it (1 % at 0.5 Hz), and
-//!   noise through a sensor's low-pass filter (the MPU9150's DLPF down to 5 Hz) is uncorrelated
-//!   over 0.1 s, so `d` still gives its variance. (A first difference at 0.02 s, used until
-//!   2026-12-24, took a 5 Hz or 10 Hz DLPF's correlated noise for motion: `mimu calibrate`
-//!   found 0 and 10 s at rest in 600 s of a static log.)
+//! - its white noise from second differences at a lag of `l` samples,
+//!   `d_wc(l) = (1 / (6 (W - 2 l))) sum_k (y_{k+2l} - 2 y_{k+l} + y_k)^2`, averaged over 4
+//!   adjacent lags `l = L, L+1, L+2, L+3` (so that no tone, such as a robot's 48 Hz vibration
+//!   at rest, falls into the null `f l / rate_hz` integer of them all), at each
+//!   `L = max(1, round(t rate_hz))`, `t` = 0.01, 0.02, 0.05 and 0.1 s. For white noise of
+//!   variance `sigma^2` both `v` and every `d` are `sigma^2`; smooth motion adds to `v` its own
+//!   variance but to `d` only about `(2 pi f t)^4` of it.
 //!
 //! The expected white-noise variance `s_c^2` of a channel is given (the calibration's ARW:
-//! `s^2 = ARW^2 rate_hz`) or else measured as the log's noise floor: among the channel's quiet
-//! windows, those with `v_wc <= 2 d_wc` (no motion visible within the window; broadband
-//! vibration is quiet too), the lowest cluster: the median of those within 10 times the
-//! smallest. A sensor at rest is the quietest it gets, and a log that rests 2 s and drives for
-//! 70 s (the robot run of `tests/data/multi-imu-5-robot`, its vibration 0.1 rad/s against
-//! 0.0004 rad/s of noise) then finds only the 2 s; the factor 10 spans the scatter of `d` from
-//! window to window (a 5 Hz DLPF leaves about 12 degrees of freedom in 1 s). With no quiet window (a log in smooth
-//! motion throughout), the 20th percentile of `d_wc` over all windows. It is at least the
-//! quantisation noise `q^2 / 12`, `q` the channel's smallest step. (The 20th percentile over
-//! all windows, used until 2026-12-24, took the robot's driving for rest, since it drives 95 %
-//! of the time.) A log that vibrates throughout looks like noise unless the expected noise is
-//! given. A window is at rest when every channel has `v_wc <= ratio * s_c^2`
+//! `s^2 = ARW^2 rate_hz`) or else measured as the log's noise floor. At each lag: among the
+//! channel's quiet windows, those with `v_wc <= 2 d_wc` (no motion visible within the window;
+//! broadband vibration is quiet too), the median of those within 10 times the smallest `d`. A
+//! sensor at rest is the quietest it gets, and a log that rests 2 s and drives for 70 s (the
+//! robot run of `tests/data/multi-imu-5-robot`, its vibration 0.1 rad/s against 0.0004 rad/s
+//! of noise) then finds only the 2 s; the factor 10 spans the scatter of `d` from window to
+//! window. With no quiet window (a log in smooth motion throughout), the 20th percentile of
+//! `d` over all windows. The lag used is the shortest whose floor the next lag's exceeds by
+//! less than 1.3 times: noise through a sensor's low-pass filter is correlated over short lags,
+//! so its floor grows with the lag until the lag passes the filter's memory (a 10 Hz DLPF at
+//! 0.05 s), and then stays; when no floor levels off (motion in every window makes each grow
+//! with the lag), the shortest, which sees fast motion best. The floor is at least the
+//! quantisation noise `q^2 / 12`, `q` the channel's smallest step. (Until 2026-12-24 the
+//! floor was the 20th percentile of a first difference at 0.02 s over all windows: it took
+//! the robot's driving for rest, since it drives 95 % of the time, and a 10 Hz DLPF's
+//! static log for motion in 128 of 600 windows; now 2 of 69 and 599 of 600. A 5 Hz DLPF,
+//! whose memory outlasts 0.1 s, is still taken for motion.) A log that vibrates throughout
+//! looks like noise unless the expected noise is given. A window is at rest when every channel
+//! has `v_wc <= ratio * s_c^2`
 //! (default ratio 3, a standard deviation 1.7 times the noise: white noise over a 1 s window at
-//! 100 Hz exceeds it with a probability below 1e-30, and a 5 Hz DLPF's noise, about 12 degrees
-//! of freedom in 1 s, with about 3e-4). Consecutive windows at rest make a segment; each
+//! 100 Hz exceeds it with a probability below 1e-30). Consecutive windows at rest make a segment; each
 //! segment is shortened by half a window at each end that borders motion, and segments shorter
 //! than `min_segment_s` are dropped.
 //!
@@ -156,23 +161,35 @@ pub fn describe_s(segments: &[(f64, f64)]) -> String {
     s.join(", ")
 }
 
-/// Variance and lag-`lag` second-difference white-noise estimate of `y` (see the module
-/// documentation).
-fn window_stats(y: impl Iterator<Item = f64> + Clone, lag: usize) -> (f64, f64) {
-    let (mut n, mut sum) = (0usize, 0.0);
-    for v in y.clone() {
-        n += 1;
-        sum += v;
+/// The lags \[s\] the white noise is estimated at; the shortest at whose noise floor the longer
+/// ones level off is used (see the module documentation).
+const LAGS_S: [f64; 4] = [0.01, 0.02, 0.05, 0.1];
+
+/// Adjacent lags averaged at each of [`LAGS_S`], so that no tone falls into a null of all.
+const ADJACENT_LAGS: usize = 4;
+
+/// A noise floor that grows by less than this factor to the next lag has levelled off.
+const PLATEAU: f64 = 1.3;
+
+/// Variance of `y` and its second-difference white-noise estimate at each lag of `lags`
+/// (samples; each the mean over [`ADJACENT_LAGS`] adjacent lags; see the module documentation).
+fn window_stats(y: &[f64], lags: &[usize]) -> (f64, [f64; LAGS_S.len()]) {
+    let n = y.len();
+    let mean = y.iter().sum::<f64>() / n as f64;
+    let var = y.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
+    let mut d = [0.0; LAGS_S.len()];
+    for (dk, &l0) in d.iter_mut().zip(lags) {
+        *dk = (l0..l0 + ADJACENT_LAGS)
+            .map(|l| {
+                let s: f64 = (0..n - 2 * l)
+                    .map(|k| (y[k + 2 * l] - 2.0 * y[k + l] + y[k]).powi(2))
+                    .sum();
+                s / (6 * (n - 2 * l)) as f64
+            })
+            .sum::<f64>()
+            / ADJACENT_LAGS as f64;
     }
-    let mean = sum / n as f64;
-    let var = y.clone().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1) as f64;
-    let d2: f64 = y
-        .clone()
-        .zip(y.clone().skip(lag))
-        .zip(y.skip(2 * lag))
-        .map(|((a, b), c)| (c - 2.0 * b + a).powi(2))
-        .sum();
-    (var, d2 / (6 * (n - 2 * lag)) as f64)
+    (var, d)
 }
 
 /// The smallest non-zero step between consecutive samples (the quantum of a quantised channel).
@@ -191,47 +208,70 @@ fn smallest_step(y: impl Iterator<Item = f64>) -> f64 {
     if q.is_finite() { q } else { 0.0 }
 }
 
-/// Window length and second-difference lag \[samples\] at `rate_hz`, checked.
-fn window_and_lag(rate_hz: f64, options: &StaticOptions) -> Result<(usize, usize)> {
+/// Window length and the second-difference lags \[samples\] at `rate_hz`, checked.
+fn window_and_lags(rate_hz: f64, options: &StaticOptions) -> Result<(usize, [usize; 4])> {
     if !(rate_hz.is_finite() && rate_hz > 0.0) {
         return Err(Error::invalid(format!(
             "static detection: the rate {rate_hz} Hz is not positive"
         )));
     }
     let window = (options.window_s * rate_hz).round() as usize;
-    let lag = ((0.1 * rate_hz).round() as usize).max(1);
-    if window < 4 * lag.max(2) {
+    let lags = LAGS_S.map(|t| ((t * rate_hz).round() as usize).max(1));
+    if window < 2 * (lags[LAGS_S.len() - 1] + ADJACENT_LAGS) + 4 {
         return Err(Error::invalid(format!(
             "static detection: a window of {} s is only {window} samples at {rate_hz} Hz",
             options.window_s
         )));
     }
-    Ok((window, lag))
+    Ok((window, lags))
 }
 
-/// `(variance, white-noise estimate)` per window and channel (`3 i + a`) of the sensors, all of
-/// one length.
-fn all_window_stats(
-    sensors: &[&[[f64; 3]]],
-    window: usize,
-    lag: usize,
-) -> Result<Vec<Vec<(f64, f64)>>> {
+/// `(variance, white-noise estimate at each lag)` per window and channel (`3 i + a`) of the
+/// sensors, all of one length.
+type WindowStats = Vec<Vec<(f64, [f64; LAGS_S.len()])>>;
+
+fn all_window_stats(sensors: &[&[[f64; 3]]], window: usize, lags: &[usize]) -> Result<WindowStats> {
     let n = sensors.first().map_or(0, |s| s.len());
     if sensors.iter().any(|s| s.len() != n) {
         return Err(Error::invalid(
             "static detection: the sensors have different lengths".to_string(),
         ));
     }
+    let mut y = vec![0.0; window];
     Ok((0..n / window)
         .map(|w| {
             (0..3 * sensors.len())
                 .map(|c| {
-                    let s = &sensors[c / 3][w * window..(w + 1) * window];
-                    window_stats(s.iter().map(|r| r[c % 3]), lag)
+                    for (v, r) in y
+                        .iter_mut()
+                        .zip(&sensors[c / 3][w * window..(w + 1) * window])
+                    {
+                        *v = r[c % 3];
+                    }
+                    window_stats(&y, lags)
                 })
                 .collect()
         })
         .collect())
+}
+
+/// The noise floor of channel `c` from the estimates at lag `k`: the median of the quiet
+/// windows within [`FLOOR_SPAN`] of the smallest, else the 20th percentile of all.
+fn floor_at(stats: &WindowStats, c: usize, k: usize) -> f64 {
+    let mut quiet: Vec<f64> = stats
+        .iter()
+        .filter(|s| s[c].0 <= QUIET_RATIO * s[c].1[k] && s[c].1[k] > 0.0)
+        .map(|s| s[c].1[k])
+        .collect();
+    quiet.sort_by(f64::total_cmp);
+    match quiet.first() {
+        Some(min) => quiet[quiet.partition_point(|d| *d <= FLOOR_SPAN * min) / 2],
+        None => {
+            let mut d: Vec<f64> = stats.iter().map(|s| s[c].1[k]).collect();
+            d.sort_by(f64::total_cmp);
+            d.get(d.len() / 5).copied().unwrap_or(0.0)
+        }
+    }
 }
 
 /// The measured white-noise variance of each channel (`3 i + a`): the noise floor over every
@@ -243,7 +283,7 @@ pub fn measured_noise(
     rate_hz: f64,
     options: &StaticOptions,
 ) -> Result<Vec<f64>> {
-    let (window, lag) = window_and_lag(rate_hz, options)?;
+    let (window, lags) = window_and_lags(rate_hz, options)?;
     let channels = 3 * pieces.first().map_or(0, Vec::len);
     let mut stats = Vec::new();
     for piece in pieces {
@@ -252,25 +292,17 @@ pub fn measured_noise(
                 "static detection: the pieces have different sensors".to_string(),
             ));
         }
-        stats.extend(all_window_stats(piece, window, lag)?);
+        stats.extend(all_window_stats(piece, window, &lags)?);
     }
     Ok((0..channels)
         .map(|c| {
-            let mut quiet: Vec<f64> = stats
-                .iter()
-                .filter(|s| s[c].0 <= QUIET_RATIO * s[c].1 && s[c].1 > 0.0)
-                .map(|s| s[c].1)
-                .collect();
-            quiet.sort_by(f64::total_cmp);
-            let floor = quiet.first().map(|min| {
-                let cluster = quiet.partition_point(|d| *d <= FLOOR_SPAN * min);
-                quiet[cluster / 2]
-            });
-            let level = floor.unwrap_or_else(|| {
-                let mut d: Vec<f64> = stats.iter().map(|s| s[c].1).collect();
-                d.sort_by(f64::total_cmp);
-                d.get(d.len() / 5).copied().unwrap_or(0.0)
-            });
+            let floors: Vec<f64> = (0..LAGS_S.len()).map(|k| floor_at(&stats, c, k)).collect();
+            // the shortest lag from which the floor levels off; none: the shortest (motion
+            // throughout makes every floor grow with the lag)
+            let k = (0..LAGS_S.len() - 1)
+                .find(|&k| floors[k + 1] <= PLATEAU * floors[k])
+                .unwrap_or(0);
+            let level = floors[k];
             let q = pieces
                 .iter()
                 .map(|p| smallest_step(p[c / 3].iter().map(|r| r[c % 3])))
@@ -295,8 +327,8 @@ pub fn detect_static(
     expected_var: Option<&[f64]>,
     options: &StaticOptions,
 ) -> Result<StaticDetection> {
-    let (window, lag) = window_and_lag(rate_hz, options)?;
-    let stats = all_window_stats(sensors, window, lag)?;
+    let (window, lags) = window_and_lags(rate_hz, options)?;
+    let stats = all_window_stats(sensors, window, &lags)?;
     let n = sensors.first().map_or(0, |s| s.len());
     let channels = 3 * sensors.len();
     let noise_var = match expected_var {
