@@ -60,6 +60,40 @@
 //! 3. reports ([`FitRange`]) the taus used, the taus left out with the reason (how far the
 //!    curve is from the model there), A, the chi-squared over its expectation, and whether the
 //!    model describes the curve; a misfit widens every interval by the Birge ratio as above.
+//!
+//! A log too short for the terms. Both methods give no term rather than one the data cannot
+//! support; the deviations stand, each term is absent with the reason, and
+//! [`NoiseTerms::note`] says it once for the method.
+//! - The weighted fit has five free coefficients: the net `tau^-2` coefficient (Q, or a filter's
+//!   A: at most one is non-zero), N, B, K and R. With as many taus as coefficients the model
+//!   passes through every point, the residuals are zero whatever the noise, and nothing tests
+//!   the model; the misfit chi-squared that widens the intervals and decides
+//!   [`FitRange::model_holds`] needs degrees of freedom left over, and with one it is a single
+//!   squared residual (relative standard deviation `sqrt(2)`: where the model holds it reads
+//!   anywhere from 0.001 to 5, 95 % of the time), which tells neither a misfit nor a fit. So
+//!   the fit range holds at least [`MIN_FIT_TAUS`] = 5 + 2 taus with `n >= 2` terms and a
+//!   finite edf: a curve with fewer gets no term (a 10-sample log at the default 20 taus per
+//!   decade has two taus, `m` = 1 and 2), and so does a curve whose short end, left out where a
+//!   filter bends it (above), leaves fewer (a coarse grid on a log of seconds: 20 s at 200 Hz on
+//!   the octave grid has 10 taus, and behind a 5 Hz filter the first 5 bend away). The short
+//!   end is not cut shorter to keep 7: a fit that reaches into the bend reads N low (by half, on
+//!   that log). This is a necessary condition, not a sufficient one: neighbouring taus of a
+//!   dense grid are nearly the same estimate, and a fit that runs still gives a term only where
+//!   it carries a tenth of the Allan variance and its coefficient has at least one degree of
+//!   freedom (its interval from the covariance above).
+//! - The slope lines read a term where the curve's local log-log slope matches the term's. A
+//!   region of a slope is two local slopes, three taus ([`MIN_SLOPE_TAUS`]; the flat minimum of
+//!   B needs a tau on each side, the same three): on a curve of two taus the one local slope
+//!   would be handed to whichever term it is within 0.25 of, with the chi-squared interval of
+//!   one point, which is the interval of the deviation there and not of a term whose slope
+//!   nothing confirms (a 10-sample log of a 42 Hz filtered gyro rises from `m` = 1 to 2, and
+//!   read an RRW of 2.3 deg/s/sqrt(s), the truth 3.6e-5). The minimum is on the curve, not on
+//!   each term's region: on a longer curve the reading still takes the one segment whose slope
+//!   is nearest the term's (the paper's reading, which the Table 1 reproduction compares with
+//!   the paper), so a slope-line term may rest on a single segment, from the noisy long end of
+//!   the curve or a filter's rise at its short end (0.5 s of that gyro reads an RRW of 0.1 to
+//!   2 deg/s/sqrt(s) on most seeds). The weighted fit's terms and intervals account for the
+//!   scatter of the whole curve.
 use serde::Serialize;
 
 use crate::analysis::Point;
@@ -100,6 +134,15 @@ impl Term {
     }
 }
 
+/// The fewest taus (each with `n >= 2` terms and a finite edf) in the weighted fit's range: its
+/// five free coefficients and two degrees of freedom left to test the model (module docs, "a
+/// log too short").
+pub const MIN_FIT_TAUS: usize = 7;
+
+/// The fewest taus (each with `n >= 2` terms) on a curve for the slope lines: a region of a
+/// slope is two local slopes (module docs, "a log too short").
+pub const MIN_SLOPE_TAUS: usize = 3;
+
 /// The five IEEE 952 terms.
 #[derive(Debug, Clone, PartialEq, Serialize)]
 pub struct NoiseTerms {
@@ -119,6 +162,10 @@ pub struct NoiseTerms {
     /// ([`weighted_fit`]; `None` for the slope lines).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fit_range: Option<FitRange>,
+    /// Why the method gave no term at all, when one reason covers the five (a log too short for
+    /// it: [`MIN_FIT_TAUS`], [`MIN_SLOPE_TAUS`]); each term carries the same reason.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<String>,
 }
 
 /// A tau the fit left out, and why.
@@ -342,7 +389,20 @@ fn assemble(method: &'static str, units: &TermUnits, t: [Term; 5]) -> NoiseTerms
         rrw: k,
         rate_ramp: r,
         fit_range: None,
+        note: None,
     }
+}
+
+/// Every term absent for one reason, which is also the method's note.
+fn none_for(method: &'static str, units: &TermUnits, why: String) -> NoiseTerms {
+    let ul = unit_list(units);
+    let mut out = assemble(
+        method,
+        units,
+        std::array::from_fn(|k| Term::missing(ul[k], why.clone())),
+    );
+    out.note = Some(why);
+    out
 }
 
 fn unit_list(u: &TermUnits) -> [&str; 5] {
@@ -372,15 +432,21 @@ pub fn slope_lines(points: &[Point], units: &TermUnits) -> NoiseTerms {
     let p = usable(points);
     let ul = unit_list(units);
     let read_at = [3f64.sqrt(), 1.0, f64::NAN, 3.0, 2f64.sqrt()];
+    if p.len() < MIN_SLOPE_TAUS {
+        return none_for(
+            "slope_lines",
+            units,
+            format!(
+                "the log is too short for the slope lines: {} tau(s) on the curve with n >= 2 \
+                 terms, a slope region needs at least {MIN_SLOPE_TAUS} (two local slopes that \
+                 agree; one local slope would name whichever term it is near, with the interval \
+                 of one point)",
+                p.len()
+            ),
+        );
+    }
     let mut out: Vec<Term> = Vec::with_capacity(5);
     for k in 0..5 {
-        if p.len() < 2 {
-            out.push(Term::missing(
-                ul[k],
-                "fewer than two points on the curve".into(),
-            ));
-            continue;
-        }
         if k == 2 {
             out.push(flat_minimum(&p, ul[k]));
             continue;
@@ -479,11 +545,18 @@ pub fn weighted_fit(points: &[Point], confidence: f64, units: &TermUnits) -> Noi
         .filter(|q| q.edf.is_finite() && q.edf > 0.0)
         .collect();
     let ul = unit_list(units);
-    if p.len() < 2 {
-        let t = std::array::from_fn(|k| {
-            Term::missing(ul[k], "fewer than two usable points on the curve".into())
-        });
-        return assemble("weighted_fit", units, t);
+    if p.len() < MIN_FIT_TAUS {
+        return none_for(
+            "weighted_fit",
+            units,
+            format!(
+                "the log is too short for the weighted fit: {} tau(s) on the curve with n >= 2 \
+                 terms and a finite edf, the fit needs at least {MIN_FIT_TAUS} (five free \
+                 coefficients and two degrees of freedom to test the model; a longer log, or a \
+                 denser tau grid)",
+                p.len()
+            ),
+        );
     }
     let ShortEnd {
         start,
@@ -491,6 +564,22 @@ pub fn weighted_fit(points: &[Point], confidence: f64, units: &TermUnits) -> Noi
         held,
     } = short_end(&p);
     let used = &p[start..];
+    if used.len() < MIN_FIT_TAUS {
+        return none_for(
+            "weighted_fit",
+            units,
+            format!(
+                "the log is too short for the weighted fit: of the {} taus on the curve with \
+                 n >= 2 terms and a finite edf, {} are where the model describes the curve \
+                 (from tau = {:.4} s on; the shorter ones bend away from it), the fit needs at \
+                 least {MIN_FIT_TAUS} (five free coefficients and two degrees of freedom to test \
+                 the model; a longer log, or a denser tau grid)",
+                p.len(),
+                used.len(),
+                used[0].tau_s
+            ),
+        );
+    }
     let sol = solve(used, held.as_ref().map(|h| h.1.c[5]));
     let chi2 = sol.chi2();
     let unc = uncertainty(&p, start, held.as_ref(), &sol);

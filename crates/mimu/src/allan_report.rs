@@ -13,7 +13,9 @@ use crate::error::{Error, Result};
 use crate::plot::allan::AllanSeries;
 
 /// Analyses `channels` (each with its unit resolved and its rate) with `options`; `data` says
-/// whether they are rates or phases. The OADEV of rate data also gets both noise-term fits.
+/// whether they are rates or phases. The OADEV of rate data also gets both noise-term fits
+/// ([`fit::weighted_fit`], [`fit::slope_lines`]; on a log too short for one, every term of it
+/// absent with the reason and the method's `note`).
 /// Runs on [`mimu_allan::threads::default_threads`] threads ([`analyze_threads`]).
 pub fn analyze(
     channels: Vec<(Channel, String, f64)>,
@@ -54,7 +56,7 @@ pub fn analyze_threads(
         let units = TermUnits::for_rate_unit(&unit);
         let (fit, slope) = match analysis.curve(Deviation::Oadev) {
             Some(c) if data == DataKind::Rate => (
-                Some(noise_fit(&c.points, options.confidence, &units)),
+                Some(fit::weighted_fit(&c.points, options.confidence, &units)),
                 Some(fit::slope_lines(&c.points, &units)),
             ),
             _ => (None, None),
@@ -69,54 +71,6 @@ pub fn analyze_threads(
         });
     }
     Ok(results)
-}
-
-/// The fewest taus on an OADEV curve for the weighted fit of the five-term model (one per term:
-/// with fewer the fit has more unknowns than points, and its intervals say nothing).
-pub const MIN_FIT_TAUS: usize = 5;
-
-/// mimu-allan's weighted fit of the IEEE 952 terms to an OADEV curve, or, on a curve of fewer
-/// than [`MIN_FIT_TAUS`] taus (a log of a few tens of samples, or a coarse tau grid), every
-/// term absent with that reason: the deviations stand, the terms are not made up.
-///
-/// # Examples
-/// ```
-/// use mimu_allan::{analysis::Point, fit::TermUnits, noise_id::NoiseIdMethod};
-/// let pts: Vec<Point> = [0.1, 0.2, 0.4].iter().map(|&t: &f64| Point {
-///     m: (t * 10.0) as u64, tau_s: t, dev: 0.01 / t.sqrt(), n: 5, ci_low: 0.005 / t.sqrt(),
-///     ci_high: 0.02 / t.sqrt(), alpha: 0, edf: 3.0, noise_id: NoiseIdMethod::Lag1Acf }).collect();
-/// let f = mimu::allan_report::noise_fit(&pts, 0.683, &TermUnits::for_rate_unit("deg/s"));
-/// assert!(f.arw.value.is_none() && f.arw.reason.unwrap().contains("3 taus"));
-/// ```
-pub fn noise_fit(
-    points: &[mimu_allan::analysis::Point],
-    confidence: f64,
-    units: &TermUnits,
-) -> NoiseTerms {
-    if points.len() >= MIN_FIT_TAUS {
-        return fit::weighted_fit(points, confidence, units);
-    }
-    let why = format!(
-        "the curve has {} taus, too few for the five-term fit (at least {MIN_FIT_TAUS}): the log is too short for this term, or the --taus grid too coarse",
-        points.len()
-    );
-    let term = |unit: &str| Term {
-        value: None,
-        unit: unit.to_string(),
-        ci_low: None,
-        ci_high: None,
-        tau_s: None,
-        reason: Some(why.clone()),
-    };
-    NoiseTerms {
-        method: "weighted_fit",
-        arw: term(&units.arw),
-        bias_instability: term(&units.bias_instability),
-        rrw: term(&units.rrw),
-        quantization: term(&units.quantization),
-        rate_ramp: term(&units.rate_ramp),
-        fit_range: None,
-    }
 }
 
 /// The OADEV series of the results, for [`crate::plot::allan::plot_allan`].

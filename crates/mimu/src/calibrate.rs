@@ -407,7 +407,7 @@ fn analyse_axes(
                 .map_err(|e| format!("no Allan curve: {e}"))?;
             let curve = analysis.curve(Deviation::Oadev).ok_or("no OADEV curve")?;
             Ok(AxisAllan {
-                fit: crate::allan_report::noise_fit(&curve.points, options.confidence, &units),
+                fit: fit::weighted_fit(&curve.points, options.confidence, &units),
                 slope: fit::slope_lines(&curve.points, &units),
                 totdev: analysis
                     .curve(Deviation::Totdev)
