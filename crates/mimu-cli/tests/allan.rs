@@ -2,7 +2,7 @@
 //! behaviour (file and line for bad cells, dropped taus with the reason, a rate that contradicts
 //! the `t` column, constant signals giving 0).
 mod common;
-use common::{McapTopic, ok, stderr, tmp, write_imu_mcap};
+use common::{McapTopic, ok, simulate_paper, stderr, tmp, write_imu_mcap};
 
 use std::path::PathBuf;
 use std::process::Output;
@@ -609,4 +609,111 @@ fn euroc_imu_csv_is_a_stamped_stream() {
     assert_eq!(ch["samples"], 2_000);
     assert!((ch["rate_hz"].as_f64().unwrap() - 200.0).abs() < 1e-6);
     assert_eq!(doc["channels"][3]["unit"], "m/s^2");
+}
+
+/// The acceptance line: a log too short for a requested term (10 samples of the paper's
+/// array: 42 Hz DLPF at 200 Hz, whose deviation rises from m = 1 to 2 and read as a +1/2 slope,
+/// an RRW of about 2 deg/s/sqrt(s) with the interval of one point, the truth 3.6e-5) gives the
+/// deviations with a note, and no noise term from either method; 100 samples give both methods
+/// their run.
+#[test]
+fn a_log_too_short_for_the_terms_gives_the_deviations_and_a_note() {
+    let d = tmp("too-short");
+    let sim = |name: &str, seconds: &str| {
+        let args = ["--duration", seconds, "--rate", "200", "--seed", "1"];
+        simulate_paper(&d, name, &args)
+    };
+    let ten = sim("ten.csv", "0.05");
+    let ten = ten.to_str().unwrap();
+    let o = mimu(&[ten, "--columns", "imu0.gx"]);
+    ok(&o);
+    let table = String::from_utf8_lossy(&o.stdout);
+    // the deviations: m = 1 and 2
+    let rows: Vec<&str> = table
+        .lines()
+        .filter(|l| l.trim_start().starts_with(['1', '2']) && l.contains("e-"))
+        .collect();
+    assert_eq!(rows.len(), 2, "{table}");
+    assert!(table.contains("noise terms: none"), "{table}");
+    assert!(
+        table.contains("note (fit): the log is too short for the weighted fit: 2 tau(s)")
+            && table.contains("note (slope): the log is too short for the slope lines: 2 tau(s)"),
+        "{table}"
+    );
+    for label in [
+        "ARW N",
+        "bias instability B",
+        "RRW K",
+        "quantization Q",
+        "ARW =",
+    ] {
+        assert!(!table.contains(label), "{label}: {table}");
+    }
+
+    let o = mimu(&[ten, "--columns", "imu0.gx", "--json", "-"]);
+    ok(&o);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ch = &v["channels"][0];
+    let oadev = ch["deviations"]["oadev"].as_array().unwrap();
+    assert_eq!(oadev.len(), 2);
+    assert!(oadev.iter().all(|p| p["dev"].as_f64().unwrap() > 0.0));
+    for method in ["noise", "noise_slope_lines"] {
+        let n = &ch[method];
+        let note = n["note"]
+            .as_str()
+            .unwrap_or_else(|| panic!("{method}: {n}"));
+        assert!(note.contains("too short"), "{method}: {note}");
+        for term in [
+            "arw",
+            "bias_instability",
+            "rrw",
+            "quantization",
+            "rate_ramp",
+        ] {
+            let t = &n[term];
+            assert!(
+                t["value"].is_null() && t["ci_low"].is_null() && t["ci_high"].is_null(),
+                "{method} {term}: {t}"
+            );
+            assert_eq!(t["reason"].as_str(), Some(note), "{method} {term}");
+        }
+    }
+    assert!(ch["discrete"]["white_noise_sigma"]["value"].is_null());
+
+    // 100 samples, 18 taus: both methods run; the fit reads the white noise, not the walk
+    let hundred = sim("hundred.csv", "0.5");
+    let o = mimu(&[
+        hundred.to_str().unwrap(),
+        "--columns",
+        "imu0.gx",
+        "--json",
+        "-",
+    ]);
+    ok(&o);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let ch = &v["channels"][0];
+    assert_eq!(ch["deviations"]["oadev"].as_array().unwrap().len(), 18);
+    for method in ["noise", "noise_slope_lines"] {
+        assert!(ch[method].get("note").is_none(), "{method}: {}", ch[method]);
+    }
+    let fit = &ch["noise"];
+    assert!(
+        fit["fit_range"]["points_used"].as_u64().unwrap() >= 7,
+        "{fit}"
+    );
+    let arw = &fit["arw"];
+    let (n, lo, hi) = (
+        arw["value"].as_f64().unwrap(),
+        arw["ci_low"].as_f64().unwrap(),
+        arw["ci_high"].as_f64().unwrap(),
+    );
+    assert!(lo <= n && n <= hi && (0.005..0.02).contains(&n), "{arw}");
+    assert!(fit["rrw"]["value"].is_null() && fit["rrw"]["reason"].is_string());
+    let o = mimu(&[hundred.to_str().unwrap(), "--columns", "imu0.gx"]);
+    let table = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        !table.contains("noise terms: none") && !table.contains("note ("),
+        "{table}"
+    );
+    assert!(table.contains("ARW N"), "{table}");
 }

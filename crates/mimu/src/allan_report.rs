@@ -177,10 +177,11 @@ pub fn term_json(t: &Term) -> Value {
 }
 
 /// The five noise terms of one method as JSON: `{"method", "arw", "bias_instability", "rrw",
-/// "quantization", "rate_ramp"}`, each a [`term_json`], and for the weighted fit `fit_range`
-/// ([`mimu_allan::fit::FitRange`]: `tau_min_s`, `tau_max_s`, `points_used`, `left_out` (each
-/// `tau_s` and `reason`), `reduced_chi2`, `short_end_chi2`, `filter_attenuation`,
-/// `model_holds`, `notes`).
+/// "quantization", "rate_ramp"}`, each a [`term_json`], `note` when one reason covers every
+/// term (a log too short for the method: [`NoiseTerms::note`]), and for the weighted fit
+/// `fit_range` ([`mimu_allan::fit::FitRange`]: `tau_min_s`, `tau_max_s`, `points_used`,
+/// `left_out` (each `tau_s` and `reason`), `reduced_chi2`, `short_end_chi2`,
+/// `filter_attenuation`, `model_holds`, `notes`).
 pub fn terms_json(n: &NoiseTerms) -> Value {
     let mut v = json!({
         "method": n.method,
@@ -192,6 +193,9 @@ pub fn terms_json(n: &NoiseTerms) -> Value {
     });
     if let Some(range) = &n.fit_range {
         v["fit_range"] = serde_json::to_value(range).unwrap_or(Value::Null);
+    }
+    if let Some(note) = &n.note {
+        v["note"] = json!(note);
     }
     v
 }
@@ -361,77 +365,91 @@ pub fn table_text(results: &[ChannelResult], args: &Settings) -> String {
             }
         }
         if let (Some(f), Some(sl)) = (&r.fit, &r.slope) {
-            let _ = writeln!(
-                s,
-                "  noise terms (continuous; weighted fit | paper's slope lines):"
-            );
-            if let Some(range) = &f.fit_range {
-                fit_range_text(&mut s, range);
-            }
-            for (label, a, b) in [
-                ("ARW N", &f.arw, &sl.arw),
-                (
-                    "bias instability B",
-                    &f.bias_instability,
-                    &sl.bias_instability,
-                ),
-                ("RRW K", &f.rrw, &sl.rrw),
-                ("quantization Q", &f.quantization, &sl.quantization),
-                ("rate ramp R", &f.rate_ramp, &sl.rate_ramp),
-            ] {
-                let one = |t: &Term| match t.value {
-                    Some(v) => format!(
-                        "{} [{}, {}]",
-                        fmt_opt(Some(v)),
-                        fmt_opt(t.ci_low),
-                        fmt_opt(t.ci_high)
-                    ),
-                    None => "n/a".to_string(),
-                };
-                let _ = writeln!(
-                    s,
-                    "    {label:<19} {:<38} | {:<38} {}",
-                    one(a),
-                    one(b),
-                    a.unit
-                );
-                for t in [a, b] {
-                    if let Some(reason) = &t.reason {
-                        let _ = writeln!(
-                            s,
-                            "      {} ({}): {reason}",
-                            label,
-                            if std::ptr::eq(t, a) { "fit" } else { "slope" }
-                        );
-                    }
-                }
-            }
-            if let Kind::Gyro(to_rad) = kind_of(&r.unit) {
-                if let Some(n) = f.arw.value {
-                    let _ = writeln!(
-                        s,
-                        "    ARW = {:.4e} deg/sqrt(h) = {:.4e} rad/s/sqrt(Hz); per-sample white sigma {:.4e} {}",
-                        n * to_rad.to_degrees() * 60.0,
-                        n * to_rad,
-                        fit::discrete(n, 0.0, r.analysis.rate_hz).0,
-                        r.unit
-                    );
-                }
-                if let Some(b) = f.bias_instability.value {
-                    let _ = writeln!(s, "    B = {:.4e} deg/h", b * to_rad.to_degrees() * 3600.0);
-                }
-                if let Some(k) = f.rrw.value {
-                    let _ = writeln!(
-                        s,
-                        "    RRW = {:.4e} rad/s^2/sqrt(Hz); per-sample bias-walk step {:.4e} {}",
-                        k * to_rad,
-                        fit::discrete(0.0, k, r.analysis.rate_hz).1,
-                        r.unit
-                    );
-                }
-            }
+            noise_text(&mut s, r, f, sl);
         }
         s.push('\n');
     }
     s
+}
+
+/// The noise-term lines of one channel's table: the weighted fit and the slope lines side by
+/// side, each absent term with its reason; when both methods gave no term for one reason each
+/// (a log too short), only their notes.
+fn noise_text(s: &mut String, r: &ChannelResult, f: &NoiseTerms, sl: &NoiseTerms) {
+    if let (Some(nf), Some(ns)) = (&f.note, &sl.note) {
+        let _ = writeln!(s, "  noise terms: none (the deviations above stand)");
+        let _ = writeln!(s, "    note (fit): {nf}");
+        let _ = writeln!(s, "    note (slope): {ns}");
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "  noise terms (continuous; weighted fit | paper's slope lines):"
+    );
+    for (tag, n) in [("fit", f), ("slope", sl)] {
+        if let Some(note) = &n.note {
+            let _ = writeln!(s, "    note ({tag}): {note}");
+        }
+    }
+    if let Some(range) = &f.fit_range {
+        fit_range_text(s, range);
+    }
+    for (label, a, b) in [
+        ("ARW N", &f.arw, &sl.arw),
+        (
+            "bias instability B",
+            &f.bias_instability,
+            &sl.bias_instability,
+        ),
+        ("RRW K", &f.rrw, &sl.rrw),
+        ("quantization Q", &f.quantization, &sl.quantization),
+        ("rate ramp R", &f.rate_ramp, &sl.rate_ramp),
+    ] {
+        let one = |t: &Term| match t.value {
+            Some(v) => format!(
+                "{} [{}, {}]",
+                fmt_opt(Some(v)),
+                fmt_opt(t.ci_low),
+                fmt_opt(t.ci_high)
+            ),
+            None => "n/a".to_string(),
+        };
+        let _ = writeln!(
+            s,
+            "    {label:<19} {:<38} | {:<38} {}",
+            one(a),
+            one(b),
+            a.unit
+        );
+        for (t, n, tag) in [(a, f, "fit"), (b, sl, "slope")] {
+            // a reason the method's note already gave is not repeated per term
+            if let Some(reason) = t.reason.as_ref().filter(|r| n.note.as_ref() != Some(*r)) {
+                let _ = writeln!(s, "      {label} ({tag}): {reason}");
+            }
+        }
+    }
+    if let Kind::Gyro(to_rad) = kind_of(&r.unit) {
+        if let Some(n) = f.arw.value {
+            let _ = writeln!(
+                s,
+                "    ARW = {:.4e} deg/sqrt(h) = {:.4e} rad/s/sqrt(Hz); per-sample white sigma {:.4e} {}",
+                n * to_rad.to_degrees() * 60.0,
+                n * to_rad,
+                fit::discrete(n, 0.0, r.analysis.rate_hz).0,
+                r.unit
+            );
+        }
+        if let Some(b) = f.bias_instability.value {
+            let _ = writeln!(s, "    B = {:.4e} deg/h", b * to_rad.to_degrees() * 3600.0);
+        }
+        if let Some(k) = f.rrw.value {
+            let _ = writeln!(
+                s,
+                "    RRW = {:.4e} rad/s^2/sqrt(Hz); per-sample bias-walk step {:.4e} {}",
+                k * to_rad,
+                fit::discrete(0.0, k, r.analysis.rate_hz).1,
+                r.unit
+            );
+        }
+    }
 }
