@@ -14,6 +14,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 pub mod allan;
+pub mod glyphs;
 pub mod horizon;
 pub mod timeseries;
 
@@ -86,7 +87,7 @@ pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<()> {
             root.present().map_err(err)
         }
         Format::Png => {
-            let root = BitMapBackend::new(path, size).into_drawing_area();
+            let root = glyphs::Crisp::new(BitMapBackend::new(path, size)).into_drawing_area();
             root.fill(&WHITE).map_err(err)?;
             fig.draw(&root)?;
             root.present()
