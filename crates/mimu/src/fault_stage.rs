@@ -98,7 +98,9 @@ impl FaultStage {
     }
 
     /// One frame: bias removal and rotation, fault-tolerant fusion, the UFIR filter. `None`
-    /// when an axis has no usable IMU in this frame.
+    /// when an axis has no usable IMU in this frame. With a shift p the filtered rate of frame
+    /// n estimates `x_{n+p}`; [`crate::pipeline::Pipeline::step`] stamps it, as it stamps the
+    /// chain's. The events and [`Self::trace`] are layer 1's, of frame n itself.
     pub fn process(
         &mut self,
         raw: &[[f64; 3]],

@@ -213,18 +213,30 @@ impl Pipeline {
     /// the frame has no usable IMU, or (smoothing UFIR, p < 0) while the time it estimates is
     /// before the log's first frame. Until its horizon is full, the UFIR estimates from the
     /// samples it has (growing memory, `mimu_core::ufir`).
+    ///
+    /// The stamp is the same with or without the fault-tolerant layer 1: the mmse-ufir output of
+    /// frame n is the estimate `x_{n+p}` of layer 2 (eqs 18-21 with shift p), so its row is
+    /// stamped `t_n + p / fs` (rounded to the ns), and rows with `t_n + p / fs < t_0` are
+    /// dropped; every other method estimates the frame's own time `t_n`.
     pub fn step(&mut self, frame: &Frame) -> Result<Option<(i64, [f64; 3])>> {
         let first_ns = *self.first_ns.get_or_insert(frame.t_ns);
+        let rate = self.rate(frame)?;
+        Ok(rate
+            .map(|r| (frame.t_ns + self.t_shift_ns, r))
+            .filter(|(t_ns, _)| *t_ns >= first_ns))
+    }
+
+    /// The fused (and, mmse-ufir, filtered) body rate of `frame`, before it is stamped: the
+    /// fault-tolerant stage when there is one, else the method's layers.
+    fn rate(&mut self, frame: &Frame) -> Result<Option<[f64; 3]>> {
         let n = self.sensors.len();
         for i in 0..n {
             self.valid[i] = [frame.valid[i]; 3];
         }
         if let Some(ft) = self.fault.as_mut() {
-            return Ok(ft
-                .process(&frame.gyro, &self.valid, &self.sensors)?
-                .map(|r| (frame.t_ns, r)));
+            return ft.process(&frame.gyro, &self.valid, &self.sensors);
         }
-        let rate = match self.config.method {
+        Ok(match self.config.method {
             Method::MmseUfir => {
                 let chain = self.chain.as_mut().ok_or_else(|| Error::invalid("chain"))?;
                 let o = chain
@@ -250,10 +262,7 @@ impl Pipeline {
                 let r = k.update(&self.body, &self.valid)?;
                 frame.valid.iter().any(|&v| v).then_some(r)
             }
-        };
-        Ok(rate
-            .map(|r| (frame.t_ns + self.t_shift_ns, r))
-            .filter(|(t_ns, _)| *t_ns >= first_ns))
+        })
     }
 
     /// Runs every frame of `reader` through [`Pipeline::step`] and collects the rows (and the
@@ -281,11 +290,13 @@ impl Pipeline {
     }
 
     /// The sample a row of frame k estimates is `k + row_offset_samples()`: the UFIR shift p
-    /// (method mmse-ufir without the fault-tolerant layer, whose rows carry the frame's own
-    /// stamp), else 0. `mimu fuse` puts the accelerometers of that sample beside the row.
+    /// for method mmse-ufir (with or without the fault-tolerant layer 1, as the stamps of
+    /// [`Pipeline::step`]), else 0. `mimu fuse` puts the accelerometers of that sample beside
+    /// the row. The fault events and [`Pipeline::fault_trace`] describe layer 1, which runs
+    /// before the filter: their sample is frame k's own.
     pub fn row_offset_samples(&self) -> i64 {
-        match (self.config.method, &self.fault) {
-            (Method::MmseUfir, None) => i64::from(self.config.filter.shift),
+        match self.config.method {
+            Method::MmseUfir => i64::from(self.config.filter.shift),
             _ => 0,
         }
     }
@@ -447,6 +458,45 @@ mod tests {
             );
         }
         assert!(p.describe().contains("N = 8"), "{}", p.describe());
+    }
+
+    #[test]
+    fn the_fault_tolerant_layer_stamps_a_shifted_output_as_the_plain_one() {
+        // a ramp in x: a row's value tells the time it estimates (x = 100 t for K = 2)
+        let rows = |fault_tolerant: bool| {
+            let mut cfg = config(Method::MmseUfir);
+            cfg.filter = PolyConfig {
+                order: 2,
+                horizon: 8,
+                shift: -3,
+            };
+            cfg.fault_tolerant = fault_tolerant;
+            let mut p = Pipeline::new(&calibration(false), 2, GyroUnit::DegPerS, &cfg).unwrap();
+            let mut out = Vec::new();
+            for k in 0..40 {
+                let t = k as f64 * 0.005;
+                let mut f = frame([100.0 * t, 0.0, 0.0], [100.0 * t, 0.0, 0.0], [true, true]);
+                f.t_ns = k * 5_000_000;
+                if let Some(o) = p.step(&f).unwrap() {
+                    out.push(o);
+                }
+            }
+            (out, p.row_offset_samples())
+        };
+        let (plain, plain_offset) = rows(false);
+        let (ft, ft_offset) = rows(true);
+        assert_eq!((plain_offset, ft_offset), (-3, -3));
+        assert_eq!(plain.len(), 37);
+        assert_eq!(
+            ft.iter().map(|r| r.0).collect::<Vec<_>>(),
+            plain.iter().map(|r| r.0).collect::<Vec<_>>()
+        );
+        for (t_ns, r) in ft.iter().skip(8) {
+            assert!(
+                (r[0] - 100.0 * *t_ns as f64 * 1e-9).abs() < 1e-9,
+                "{t_ns}: {r:?}"
+            );
+        }
     }
 
     #[test]
