@@ -228,3 +228,33 @@ fn given_times_must_be_a_window_of_the_log() {
         assert!(!out.exists());
     }
 }
+
+#[test]
+fn a_short_rest_takes_the_arw_from_the_fit() {
+    // 4.5 s at rest, too short for tau = 1 s: the weighted fit's ARW (the 42 Hz DLPF's bend
+    // left out) instead of std / sqrt(rate), which reads the filtered noise a third low
+    let dir = tmp("short");
+    let log = simulate_paper(
+        &dir,
+        "short.csv",
+        &[
+            "--profile",
+            "seq:static@3,sine:0.5:45@50,static@2.5",
+            "--duration",
+            "55.5",
+            "--seed",
+            "7",
+        ],
+    );
+    let out = dir.join("short.toml");
+    ok(&calibrate(&log, &out, &[]));
+    let c = mimu_io::Calibration::read(&out).unwrap();
+    for (a, truth) in TRUTH_ARW.iter().enumerate() {
+        let arw = c.imu[0].arw[a];
+        eprintln!("FIGURES short rest imu0 axis {a}: arw {arw} deg/sqrt(s), truth {truth}");
+        assert!(
+            (arw / truth - 1.0).abs() < 0.15,
+            "axis {a}: {arw} vs {truth}"
+        );
+    }
+}

@@ -592,12 +592,24 @@ pub fn bias_std_error(
     Some(v.max(white_se * white_se).sqrt())
 }
 
+/// Where a white-noise density comes from ([`white_density`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Density {
+    /// The weighted fit's N.
+    Fit,
+    /// The overlapping Allan deviation at tau = 1 s (eq 25).
+    OneSecond,
+    /// `std / sqrt(rate_hz)`.
+    SampleStd,
+}
+
 /// The white-noise density of IMU `i`, axis `a` of `segments` (the gyro's ARW, the
 /// accelerometer's VRW; unit * sqrt(s)): the weighted fit's N over the taus where the model
-/// holds (a low-pass filter's attenuation at the short taus accounted for); where it gives
-/// none, the overlapping Allan deviation at tau = 1 s pooled over the segments (eq 25: sigma(1 s)
-/// = N; `true` beside it); with too little data for tau = 1 s (`allan_ok` false), `std /
-/// sqrt(rate_hz)`.
+/// holds (a low-pass filter's attenuation at the short taus accounted for), also on static data
+/// too short for tau = 1 s (`allan_ok` false: the fit needs only its 7 taus, and `std /
+/// sqrt(rate_hz)` reads a 42 Hz DLPF's noise a third low); where it gives none, the overlapping
+/// Allan deviation at tau = 1 s pooled over the segments (eq 25: sigma(1 s) = N); with neither,
+/// `std / sqrt(rate_hz)`.
 fn white_density(
     segments: &[Vec<Vec<[f64; 3]>>],
     (i, a): (usize, usize),
@@ -605,19 +617,19 @@ fn white_density(
     allan_ok: bool,
     std: f64,
     rate_hz: f64,
-) -> Result<(f64, bool)> {
+) -> Result<(f64, Density)> {
     let fitted = analysis.as_ref().ok().and_then(|x| fitted_arw(&x.fit.arw));
     Ok(match fitted {
-        Some(n) if allan_ok => (n, false),
-        _ if allan_ok => {
+        Some(n) => (n, Density::Fit),
+        None if allan_ok => {
             let var1 = pooled_oadev(segments, i, a, rate_hz, rate_hz.round() as u64)?;
             if var1.1 > 0 {
-                ((var1.0 / var1.1 as f64).sqrt(), true)
+                ((var1.0 / var1.1 as f64).sqrt(), Density::OneSecond)
             } else {
-                (arw_from_sample_std(std, rate_hz), false)
+                (arw_from_sample_std(std, rate_hz), Density::SampleStd)
             }
         }
-        _ => (arw_from_sample_std(std, rate_hz), false),
+        None => (arw_from_sample_std(std, rate_hz), Density::SampleStd),
     })
 }
 
@@ -646,16 +658,18 @@ fn accel_noise(
     allan_ok: bool,
 ) -> Result<String> {
     let (allan, _) = analyse_axes(&s.accel, imus.len(), rate_hz, "m/s^2");
-    let mut at_one_s = Vec::new();
+    let (mut at_one_s, mut from_std) = (Vec::new(), Vec::new());
     let mut constant = Vec::new();
     for (i, c) in imus.iter_mut().enumerate() {
         let mut vrw = [0.0; 3];
         for (a, v) in vrw.iter_mut().enumerate() {
             let std = pooled_std(&s.accel, i, a);
-            let (n, one_s) =
+            let (n, from) =
                 white_density(&s.accel, (i, a), &allan[3 * i + a], allan_ok, std, rate_hz)?;
-            if one_s {
-                at_one_s.push(format!("imu{i} axis {a}"));
+            match from {
+                Density::OneSecond => at_one_s.push(format!("imu{i} axis {a}")),
+                Density::SampleStd => from_std.push(format!("imu{i} axis {a}")),
+                Density::Fit => {}
             }
             *v = n;
         }
@@ -665,17 +679,22 @@ fn accel_noise(
             constant.push(format!("imu{i}"));
         }
     }
-    let mut m = if allan_ok {
-        "vrw [m/s/sqrt(s)]: the weighted fit's white-noise term of the overlapping Allan deviation \
-         of each accelerometer channel at rest (as the ARW)"
-            .to_string()
-    } else {
-        "vrw [m/s/sqrt(s)]: sample std / sqrt(rate_hz) of each accelerometer channel at rest \
-         (white noise assumed; too short for the Allan deviation at tau = 1 s)"
-            .to_string()
-    };
+    let mut m = "vrw [m/s/sqrt(s)]: the weighted fit's white-noise term of the overlapping Allan \
+         deviation of each accelerometer channel at rest (as the ARW)"
+        .to_string();
     if !at_one_s.is_empty() {
         m += &format!("; at tau = 1 s for {}", at_one_s.join(", "));
+    }
+    if !from_std.is_empty() {
+        m += &format!(
+            "; sample std / sqrt(rate_hz) (white noise assumed{}) for {}",
+            if allan_ok {
+                ""
+            } else {
+                "; too short for the Allan deviation at tau = 1 s"
+            },
+            from_std.join(", ")
+        );
     }
     if !constant.is_empty() {
         m += &format!(
@@ -784,7 +803,7 @@ pub fn calibrate(
     let segment_samples: Vec<usize> = s.segments.iter().map(|seg| seg[0].len()).collect();
     let mut rrw_missing = Vec::new();
     let mut white_se = Vec::new();
-    let mut at_one_s = Vec::new();
+    let (mut at_one_s, mut arw_from_std) = (Vec::new(), Vec::new());
     let mut imus = Vec::with_capacity(meta.imu_count);
     for i in 0..meta.imu_count {
         let (mut b, mut std, mut arw, mut rrw) = ([0.0; 3], [0.0; 3], [0.0; 3], [f64::NAN; 3]);
@@ -795,7 +814,7 @@ pub fn calibrate(
                 .ok_or_else(|| Error::invalid(format!("imu{i} axis {a}: no samples")))?;
             (b[a], std[a]) = (axis.bias_dps, axis.std_dps);
             let analysis = &allan[3 * i + a];
-            let (n, one_s) = white_density(
+            let (n, from) = white_density(
                 &s.segments,
                 (i, a),
                 analysis,
@@ -804,8 +823,10 @@ pub fn calibrate(
                 rate_hz,
             )?;
             arw[a] = n;
-            if one_s {
-                at_one_s.push(format!("imu{i} axis {a}"));
+            match from {
+                Density::OneSecond => at_one_s.push(format!("imu{i} axis {a}")),
+                Density::SampleStd => arw_from_std.push(format!("imu{i} axis {a}")),
+                Density::Fit => {}
             }
             if rrw_ok && pooled_oadev(&s.segments, i, a, rate_hz, m3)?.1 > 0 {
                 // the +1/2 slope line's value at tau = 3 s = K (eq 26), in unit / sqrt(s)
@@ -882,7 +903,13 @@ pub fn calibrate(
         gyro_unit: unit,
         arw_method: Some(format!(
             "{}; {}",
-            arw_method(noise_from_chain, allan_ok, rrw_ok, &rrw_missing, &at_one_s),
+            arw_method(
+                noise_from_chain,
+                rrw_ok,
+                &rrw_missing,
+                &at_one_s,
+                &arw_from_std
+            ),
             bias_method(&white_se)
         )),
         source: Some(format!(
@@ -965,18 +992,15 @@ fn fitted_arw(t: &Term) -> Option<f64> {
 
 fn arw_method(
     from_chain: bool,
-    allan_ok: bool,
     rrw_ok: bool,
     rrw_missing: &[String],
     at_one_s: &[String],
+    from_std: &[String],
 ) -> String {
     if from_chain {
         return "Kalibr gyroscope_noise_density (rad/s/sqrt(Hz)) as the ARW, gyroscope_random_walk as the RRW".to_string();
     }
-    if !allan_ok {
-        return "sample std / sqrt(rate_hz) (white noise assumed): the static data (about 12 s needed) are too short for the Allan deviation at tau = 1 s".to_string();
-    }
-    let arw = if at_one_s.is_empty() {
+    let mut arw = if at_one_s.is_empty() {
         "ARW from the weighted fit of the overlapping Allan deviation curve of the longest static segment (mimu-allan, \
          over the taus where the model holds: a low-pass filter's attenuation at short taus \
          accounted for)"
@@ -988,6 +1012,13 @@ fn arw_method(
             at_one_s.join(", ")
         )
     };
+    if !from_std.is_empty() {
+        arw += &format!(
+            "; sample std / sqrt(rate_hz) (white noise assumed; the static data, about 12 s \
+             needed for tau = 1 s, give no fit) for {}",
+            from_std.join(", ")
+        );
+    }
     format!(
         "{arw}; rrw at tau = 3 s (eq 26){}",
         if !rrw_ok {
