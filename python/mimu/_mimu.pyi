@@ -167,6 +167,7 @@ def calibrate(
     kalibr_imus: Optional[Sequence[str]] = None,
     kalibr_map: Optional[Dict[str, str]] = None,
     kalibr_noise: bool = False,
+    allow_motion: bool = False,
     t_s: Optional[npt.ArrayLike] = None,
     valid: Optional[npt.ArrayLike] = None,
     imu_names: Optional[Sequence[str]] = None,

@@ -114,8 +114,38 @@ pub struct ChannelRequest {
     pub time_unit: Option<TimeUnit>,
 }
 
-/// The IMU a channel belongs to: its name without the axis suffix (`gx gy gz ax ay az`) and
-/// separator; a bare axis belongs to `imu0`.
+/// The spellings of a gyroscope or accelerometer axis at the end of a channel name, before
+/// the axis letter: `gx`, `gyr_x` (imucal), `gyro_x`, `ax`, `acc_x`, `accel_x`.
+const AXIS_STEMS: [&str; 6] = ["gyro_", "gyr_", "accel_", "acc_", "g", "a"];
+
+/// The channel's axis suffix (`gx`, `gyr_x`, ...) and its axis `x`, `y` or `z`, if it has one.
+fn axis_suffix(channel: &str) -> Option<(&str, char)> {
+    let axis = channel
+        .chars()
+        .last()
+        .filter(|c| matches!(c, 'x' | 'y' | 'z'))?;
+    let head = &channel[..channel.len() - 1];
+    AXIS_STEMS
+        .iter()
+        .find(|stem| head.ends_with(*stem))
+        .map(|stem| (&channel[channel.len() - 1 - stem.len()..], axis))
+}
+
+/// The axis (`x`, `y`, `z`) a channel named by [`imu_of`]'s rules measures, if any.
+///
+/// # Examples
+/// ```
+/// use mimu::allan_channels::axis_of;
+/// assert_eq!(axis_of("imu0.gx"), Some('x'));
+/// assert_eq!(axis_of("gyr_z"), Some('z'));
+/// assert_eq!(axis_of("temperature"), None);
+/// ```
+pub fn axis_of(channel: &str) -> Option<char> {
+    axis_suffix(channel).map(|(_, a)| a)
+}
+
+/// The IMU a channel belongs to: its name without the axis suffix (`gx`, `gyr_x`, `gyro_x`,
+/// `ax`, `acc_x`, `accel_x`, for each axis) and separator; a bare axis belongs to `imu0`.
 ///
 /// # Examples
 /// ```
@@ -124,20 +154,23 @@ pub struct ChannelRequest {
 /// assert_eq!(imu_of("imu12_az"), "imu12");
 /// assert_eq!(imu_of("/imu/data_gy"), "/imu/data");
 /// assert_eq!(imu_of("gz"), "imu0");
+/// assert_eq!(imu_of("gyr_x"), "imu0");
+/// assert_eq!(imu_of("left.acc_z"), "left");
 /// assert_eq!(imu_of("temperature"), "temperature");
 /// ```
 pub fn imu_of(channel: &str) -> String {
-    for axis in ["gx", "gy", "gz", "ax", "ay", "az"] {
-        if let Some(stem) = channel.strip_suffix(axis) {
-            let stem = stem.trim_end_matches(['.', '_', '/', '-', ' ']);
-            return if stem.is_empty() {
+    match axis_suffix(channel) {
+        Some((suffix, _)) => {
+            let stem =
+                channel[..channel.len() - suffix.len()].trim_end_matches(['.', '_', '/', '-', ' ']);
+            if stem.is_empty() {
                 "imu0".into()
             } else {
                 stem.into()
-            };
+            }
         }
+        None => channel.to_string(),
     }
-    channel.to_string()
 }
 
 /// A channel with its unit and its rate \[Hz\].

@@ -41,7 +41,7 @@ use serde_json::{Value, json};
 
 use mimu_allan::DataKind;
 
-use crate::allan_channels::{UnitChannel, imu_of};
+use crate::allan_channels::{UnitChannel, axis_of, imu_of};
 use crate::allan_report::{Kind, kind_of};
 use crate::static_detect::{StaticOptions, describe_s, detect_static, moves};
 
@@ -104,11 +104,11 @@ impl ImuMotion {
 
 /// The three axes `x y z` of one sensor kind of one IMU, as samples `[x, y, z]`, if all three
 /// are present with one length.
-fn triple(channels: &[&UnitChannel], prefix: char) -> Option<(Vec<[f64; 3]>, f64)> {
+fn triple(channels: &[&UnitChannel]) -> Option<(Vec<[f64; 3]>, f64)> {
     let axis = |a: char| {
         channels
             .iter()
-            .find(|(c, _, _)| c.name.ends_with(&format!("{prefix}{a}")))
+            .find(|(c, _, _)| axis_of(&c.name) == Some(a))
     };
     let (x, y, z) = (axis('x')?, axis('y')?, axis('z')?);
     let n = x.0.samples.len();
@@ -150,10 +150,10 @@ pub fn check(channels: &[UnitChannel], data: DataKind) -> Vec<ImuMotion> {
                 })
                 .collect()
         };
-        let Some((gyro, rate_hz)) = triple(&of(true), 'g') else {
+        let Some((gyro, rate_hz)) = triple(&of(true)) else {
             continue;
         };
-        let accel = triple(&of(false), 'a').filter(|(a, r)| a.len() == gyro.len() && *r == rate_hz);
+        let accel = triple(&of(false)).filter(|(a, r)| a.len() == gyro.len() && *r == rate_hz);
         let mut sensors: Vec<&[[f64; 3]]> = vec![&gyro];
         if let Some((a, _)) = &accel {
             sensors.push(a);
