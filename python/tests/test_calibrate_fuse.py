@@ -123,11 +123,18 @@ def test_a_log_in_motion_throughout_is_refused_with_the_cli_message(tmp_path):
     # arrays too
     with pytest.raises(ValueError, match="no stretch at rest"):
         mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz)
-    # taken whole, as it is: an ARW orders of magnitude above the truth (0.0126 on z)
-    whole = mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz, whole_log=True)
+    # given whole or as a window, the data are tested too, and refused as with --whole-log
+    with pytest.raises(ValueError, match="the data given as static move: 60 of 60 windows"):
+        mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz, whole_log=True)
+    with pytest.raises(ValueError, match="the data given as static move: 30 of 30 windows"):
+        mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz, static_until_s=30.0)
+    # taken whole anyway: an ARW orders of magnitude above the truth (0.0126 on z)
+    whole = mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz, whole_log=True, allow_motion=True)
     assert whole["imu"][0]["arw"][2] > 100 * PAPER_ARW[0][2]
-    # an explicit window is used as it is, as with --to-s
-    window = mimu.calibrate(sim.gyro, rate_hz=sim.rate_hz, static_until_s=30.0)
+    # an explicit window is used as it is, as with --to-s --allow-motion
+    window = mimu.calibrate(
+        sim.gyro, rate_hz=sim.rate_hz, static_until_s=30.0, allow_motion=True
+    )
     assert window["imu"][0]["samples"] == 6_000
 
 
