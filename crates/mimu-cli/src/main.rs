@@ -1,8 +1,14 @@
 //! The `mimu` command line.
+// stderr through `messages::message!`, stdout through writers that return io errors: neither
+// panics on a closed pipe as `eprintln!` and `println!` do
+#![deny(clippy::print_stderr, clippy::print_stdout)]
 use std::process::ExitCode;
 
 mod cli;
 mod commands;
+mod messages;
+
+use messages::message;
 
 fn main() -> ExitCode {
     let args = cli::parse();
@@ -12,14 +18,16 @@ fn main() -> ExitCode {
             if is_broken_pipe(&err) {
                 return ExitCode::SUCCESS;
             }
-            eprintln!("error: {err:#}");
+            // with stderr closed too, the exit status alone says it failed
+            message!("error: {err:#}");
             ExitCode::from(2)
         }
     }
 }
 
 /// A closed stdout (`mimu ... | head`) is not an error. The commands write stdout through
-/// writers that return io errors (never `println!`, which panics on a closed pipe); the error
+/// writers that return io errors (never `println!`, which panics on a closed pipe; stderr goes
+/// through [`messages::message!`], which drops what it cannot write); the error
 /// arrives here as an `io::Error` in the chain, or inside a `csv::Error` (which has no source).
 fn is_broken_pipe(err: &anyhow::Error) -> bool {
     let broken = |io: &std::io::Error| io.kind() == std::io::ErrorKind::BrokenPipe;

@@ -13,6 +13,7 @@ use mimu_allan::{DataKind, Deviation, Options, TauGrid};
 
 use super::paths::{Named, Staged, check_outputs, some};
 
+use crate::messages::message;
 use mimu::allan_channels::{self, ChannelRequest, UnitMap};
 use mimu::allan_input::OnGap;
 use mimu::allan_motion;
@@ -187,12 +188,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         )
         .iter(),
     ) {
-        eprintln!("note: {note}");
+        message!("note: {note}");
     }
     let motion = allan_motion::check(&loaded.channels, args.data);
     let moving: Vec<&allan_motion::ImuMotion> = motion.iter().filter(|m| m.moving()).collect();
     for m in &moving {
-        eprintln!("warning: {}: {}", args.input.display(), m.sentence());
+        message!("warning: {}: {}", args.input.display(), m.sentence());
     }
     if args.kalibr.is_some() && !args.allow_motion && !moving.is_empty() {
         bail!(
@@ -268,7 +269,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     }
     staged.commit()?;
     for (p, _) in &kalibr {
-        eprintln!("wrote Kalibr noise model {}", p.display());
+        message!("wrote Kalibr noise model {}", p.display());
     }
     let mut out = std::io::stdout().lock();
     match (&json, json_to_stdout) {

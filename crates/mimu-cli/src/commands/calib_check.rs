@@ -5,6 +5,7 @@ pub use mimu::calib_check::LogRate;
 use mimu_io::{Calibration, GyroUnit};
 
 use super::log_input::LogArgs;
+use crate::messages::message;
 
 /// The log's rate ([`mimu::calib_check::log_rate`]: the log is opened once more only when it
 /// states no rate).
@@ -24,7 +25,7 @@ pub fn check(
     unit: GyroUnit,
 ) -> anyhow::Result<()> {
     if let Some(note) = mimu::calib_check::check(calib, path, log_name, rate, unit)? {
-        eprintln!("note: {note}");
+        message!("note: {note}");
     }
     Ok(())
 }

@@ -11,6 +11,7 @@ use mimu_io::kalibr_match::Matching;
 
 use super::log_input::{LogArgs, progress, report_stats, sections};
 use super::paths::{Named, check_outputs, some};
+use crate::messages::message;
 
 /// Arguments of `mimu calibrate`.
 #[derive(Debug, clap::Args)]
@@ -145,7 +146,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let c = &out.calibration;
     c.write(&args.output)?;
     let (unit, angle) = (c.gyro_unit, c.gyro_unit.angle_unit());
-    eprintln!(
+    message!(
         "calibrated {} IMUs from {} static samples at {:.3} Hz ({:.3} s) -> {}",
         c.imu.len(),
         out.samples,
@@ -154,14 +155,14 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         args.output.display()
     );
     if let Some(d) = &out.detected {
-        eprintln!(
+        message!(
             "  at rest (moving-variance test; --from-s/--to-s or --sections to choose): {}",
             describe_s(d)
         );
     }
     for i in &c.imu {
         let se = i.bias_std_error.unwrap_or([f64::NAN; 3]);
-        eprintln!(
+        message!(
             "  imu{}: bias [{:.6} +- {:.1e}, {:.6} +- {:.1e}, {:.6} +- {:.1e}] {unit}, arw [{:.3e}, {:.3e}, {:.3e}] {angle}/sqrt(s)",
             i.index,
             i.bias[0],
@@ -180,7 +181,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     format!("[{:.p$}, {:.p$}, {:.p$}]", v[0], v[1], v[2])
                 })
             };
-            eprintln!(
+            message!(
                 "        accelerometers: vrw {} m/s/sqrt(s), position {} m (body frame)",
                 v3(i.vrw, 6),
                 v3(i.position, 4)
@@ -197,7 +198,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
                     format!("{name} [{}] {}", v.join(", "), t.unit)
                 })
                 .collect();
-            eprintln!(
+            message!(
                 "        {} ({:.1} % intervals in the file; - = not supported by the data): {}",
                 n.method,
                 100.0 * n.confidence,

@@ -35,6 +35,7 @@ use super::calib_check::{self, LogRate};
 use super::log_input::LogArgs;
 use super::methods::{self, KalmanArgs, Loaded};
 use super::paths::{Named, check_outputs, some};
+use crate::messages::message;
 
 /// Arguments of `mimu compare`.
 #[derive(Debug, clap::Args)]
@@ -194,7 +195,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         Some(p) => {
             let t = read_truth(p, &log)?;
             for note in &t.notes {
-                eprintln!("note: {}: {note}", p.display());
+                message!("note: {}: {note}", p.display());
             }
             Some(t.rate_dps)
         }
@@ -284,7 +285,7 @@ fn accel_spread(args: &Args, calib: &Calibration, rate_hz: f64) -> anyhow::Resul
     let s = mimu::accel_stage::spread(reader.as_mut(), calib, rate_hz, config)
         .with_context(|| args.log.display())?;
     for note in &s.notes {
-        eprintln!("note: {note}");
+        message!("note: {note}");
     }
     Ok(Some(s))
 }

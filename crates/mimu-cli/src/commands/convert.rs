@@ -7,6 +7,7 @@ use mimu_io::{CsvWriter, Frame};
 
 use super::log_input::{LogArgs, progress, report_stats};
 use super::paths::{Named, check_outputs};
+use crate::messages::message;
 
 /// Arguments of `mimu convert`.
 #[derive(Debug, clap::Args)]
@@ -38,7 +39,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     out.finish()?;
     bar.finish_and_clear();
     report_stats(&reader.stats());
-    eprintln!(
+    message!(
         "converted {frames} frames of {} IMUs ({}, gyro in {}) to {}",
         meta.imu_count,
         meta.format,

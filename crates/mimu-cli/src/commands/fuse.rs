@@ -17,6 +17,7 @@ use super::calib_check;
 use super::fuse_fault::{EventLog, TraceLog};
 use super::log_input::{LogArgs, progress, report_stats};
 use super::paths::{Named, check_outputs, some};
+use crate::messages::message;
 
 /// The time-alignment error of readings interpolated onto a common grid from unaligned stamps,
 /// in grid periods, for the fault detector (`FaultConfig::stamp_error_s`): half a period of
@@ -89,7 +90,7 @@ fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
     let unit = c.unit;
     let u = |dps2: f64| c.in_unit2(dps2);
     let Some(n) = given else {
-        eprintln!(
+        message!(
             "--horizon auto: N = {} (the residual rule on this log's motion at p = {shift} over \
              {shortest} <= N <= {longest}{}; estimated output MSE {:.3e} ({unit})^2 over x/y/z)",
             c.best.0,
@@ -103,7 +104,7 @@ fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
         return Ok(c.best.0);
     };
     if c.lag_exceeds_noise() {
-        eprintln!(
+        message!(
             "note: at N = {n}, p = {shift} the lag error on this log's own motion exceeds the \
              noise the filter removes ({:.3e} > {:.3e} ({unit})^2; estimated output MSE {:.3e} > \
              fused white noise {:.3e} ({unit})^2, x/y/z summed); the residual rule picks N = {} \
@@ -215,7 +216,7 @@ fn accel_stage(
         return Ok(None);
     }
     if !meta.has_accel() {
-        eprintln!("note: the log has no accelerometers: the output has the rate only (t,gx,gy,gz)");
+        message!("note: the log has no accelerometers: the output has the rate only (t,gx,gy,gz)");
         return Ok(None);
     }
     if args.shift > 0 && args.method == Method::MmseUfir {
@@ -237,7 +238,7 @@ fn accel_stage(
     )
     .with_context(|| args.calib.display().to_string())?;
     for note in stage.notes() {
-        eprintln!("note: {note}");
+        message!("note: {note}");
     }
     Ok(Some(stage))
 }
@@ -380,7 +381,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(log) = trace {
         log.finish()?;
     }
-    eprintln!(
+    message!(
         "fused {frames} frames of {} IMUs with {}: {rows} rows [{unit}{}, body frame] to {}; \
          {} frames without a row (no valid IMU, or a smoothed time before the log's first \
          stamp); {:.3} s",

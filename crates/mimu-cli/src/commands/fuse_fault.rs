@@ -6,6 +6,7 @@
 //! ([`TraceLog`]).
 use std::path::{Path, PathBuf};
 
+use crate::messages::message;
 use mimu::fault_stage::FaultSummary;
 use mimu_core::fault::{ChannelTrace, FaultEvent};
 use mimu_io::{CsvWriter, GyroUnit};
@@ -40,9 +41,13 @@ impl EventLog {
     pub fn write(&mut self, events: &[FaultEvent]) -> anyhow::Result<()> {
         for e in events {
             let t = e.time_s(self.rate_hz);
-            eprintln!(
+            message!(
                 "fault: imu {} axis {} {} ({}) at sample {} = {t:.3} s",
-                e.sensor, AXES[e.axis], e.action, e.kind, e.sample
+                e.sensor,
+                AXES[e.axis],
+                e.action,
+                e.kind,
+                e.sample
             );
             if let Some((_, w)) = self.out.as_mut() {
                 w.line(&format!(
@@ -56,12 +61,14 @@ impl EventLog {
 
     /// Closes the event file and prints the summary.
     pub fn finish(self, s: &FaultSummary) -> anyhow::Result<()> {
-        eprintln!(
+        message!(
             "fault-tolerant fusion: {} events ({} exclusions) over {} frames",
-            s.events, s.exclusions, s.frames
+            s.events,
+            s.exclusions,
+            s.frames
         );
         for a in &s.axes {
-            eprintln!(
+            message!(
                 "  imu {} axis {}: {}, per-sample std {:.4} {} (calibrated {:.4}){}",
                 a.imu,
                 AXES[a.axis],
@@ -77,7 +84,7 @@ impl EventLog {
         }
         if let Some((p, w)) = self.out {
             w.finish()?;
-            eprintln!("fault events written to {}", p.display());
+            message!("fault events written to {}", p.display());
         }
         Ok(())
     }
@@ -156,7 +163,7 @@ impl TraceLog {
     /// Closes the trace.
     pub fn finish(self) -> anyhow::Result<()> {
         self.out.finish()?;
-        eprintln!(
+        message!(
             "fault trace: {} rows written to {}",
             self.rows,
             self.path.display()

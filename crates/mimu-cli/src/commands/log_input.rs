@@ -3,6 +3,7 @@
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
+use crate::messages::message;
 use anyhow::{Context, bail};
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use mimu_io::{FrameReader, GyroUnit, ReadOptions, ReadStats};
@@ -142,7 +143,7 @@ pub fn progress(reader: &dyn FrameReader, what: &str) -> ProgressBar {
 pub fn report_stats(stats: &ReadStats) {
     let samples = stats.exact + stats.resampled + stats.invalid;
     if stats.resampled > 0 || stats.dropped > 0 || stats.invalid > 0 {
-        eprintln!(
+        message!(
             "grid: {} IMU samples taken as they are, {} resampled (interpolated within the gap bound), \
              {} invalid (beyond the gap bound, not invented), {} input samples dropped; {} of {} grid samples",
             stats.exact,
@@ -154,22 +155,23 @@ pub fn report_stats(stats: &ReadStats) {
         );
     }
     if stats.empty_grid_points > 0 {
-        eprintln!(
+        message!(
             "grid: {} grid points where no IMU had a sample within the gap bound were left out",
             stats.empty_grid_points
         );
     }
     if stats.skipped_bytes > 0 || stats.bad_records > 0 {
-        eprintln!(
+        message!(
             "binary: {} bytes skipped to resynchronise, {} bad records",
-            stats.skipped_bytes, stats.bad_records
+            stats.skipped_bytes,
+            stats.bad_records
         );
     }
     for w in &stats.warnings {
-        eprintln!("warning: {w}");
+        message!("warning: {w}");
     }
     if stats.more_warnings > 0 {
-        eprintln!("warning: {} more warnings not shown", stats.more_warnings);
+        message!("warning: {} more warnings not shown", stats.more_warnings);
     }
 }
 

@@ -10,6 +10,7 @@ use mimu_io::{Calibration, Frame};
 use super::calib_check;
 use super::log_input::LogArgs;
 use super::paths::{Named, check_outputs, some};
+use crate::messages::message;
 use mimu::plot::timeseries::TimeSeries;
 
 /// Arguments of `mimu plot`.
@@ -136,7 +137,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let title = format!("{log_name}: rate about {name} ({frame_name}; bucket means, min-max bars)");
     let y_desc = format!("angular rate [{}]", meta.gyro_unit);
     ts.render(&args.output, &title, &y_desc)?;
-    eprintln!(
+    message!(
         "plotted {} IMUs{} over {span:.3} s, zoom {:.3} s to {:.3} s -> {}",
         meta.imu_count,
         if args.fused.is_some() {

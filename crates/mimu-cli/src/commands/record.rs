@@ -7,6 +7,7 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
+use crate::messages::message_part;
 use anyhow::Context;
 use mimu::record::{Limits, Source, record};
 
@@ -61,12 +62,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         |s| {
             if live && last.elapsed() >= Duration::from_millis(250) {
                 last = Instant::now();
-                eprint!("\r\x1b[2K{}", s.live_line());
+                message_part!("\r\x1b[2K{}", s.live_line());
             }
         },
     )?;
     if live {
-        eprint!("\r\x1b[2K");
+        message_part!("\r\x1b[2K");
     }
     let mut out = std::io::stdout();
     writeln!(out, "{}", stats.summary())?;

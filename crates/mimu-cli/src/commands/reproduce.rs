@@ -7,6 +7,7 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
+use crate::messages::message;
 use mimu::reproduce::experiments::Plan;
 use mimu::reproduce::run::STEPS;
 
@@ -48,7 +49,7 @@ impl Progress {
                 pb.inc(1);
                 pb.set_message(msg.to_string());
             }
-            None => eprintln!("mimu reproduce: {msg}"),
+            None => message!("mimu reproduce: {msg}"),
         }
     }
 }
@@ -69,15 +70,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         pb.finish_and_clear();
     }
     let failed = checks.iter().filter(|c| !c.1).count();
-    eprintln!("report: {}", out.join("report.md").display());
-    eprintln!(
+    message!("report: {}", out.join("report.md").display());
+    message!(
         "results: {} (figures beside it)",
         out.join("results.json").display()
     );
     if failed > 0 {
-        eprintln!("error: {failed} acceptance check(s) failed, see the report");
+        message!("error: {failed} acceptance check(s) failed, see the report");
         return Ok(ExitCode::from(1));
     }
-    eprintln!("all {} acceptance checks passed", checks.len());
+    message!("all {} acceptance checks passed", checks.len());
     Ok(ExitCode::SUCCESS)
 }

@@ -11,6 +11,7 @@ use mimu::simulate::{
 use mimu_sim::ProfileSpec;
 
 use super::paths::{Named, check_outputs, some};
+use crate::messages::message;
 
 /// Output format of `mimu simulate`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -155,7 +156,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(pb) = pb {
         pb.finish_and_clear();
     }
-    eprintln!(
+    message!(
         "wrote {} ({} frames x {} IMUs, {:.1} s at {rate_hz} Hz, gyro in deg/s) and truth {}",
         output.display(),
         done.frames,
@@ -164,7 +165,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         req.truth.display()
     );
     if done.saturated > 0 {
-        eprintln!(
+        message!(
             "warning: {} sensor samples saturated at +-{range_dps} deg/s",
             done.saturated
         );
