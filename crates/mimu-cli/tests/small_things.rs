@@ -1,6 +1,7 @@
 //! Smaller things a user meets: `mimu fuse --shift` stamps (none before the log, fixed
 //! decimals), a 10-sample log in `mimu allan` (deviations, no noise terms), `--rate` in every
-//! command (with `--rate-hz` kept as an alias), negative numbers taken as values.
+//! command (with `--rate-hz` kept as an alias), negative numbers taken as values, a malformed
+//! whole number refused with its option, value and range.
 mod common;
 use common::{calibrate, mimu, ok, simulate_and_calibrate, simulate_paper, stderr, tmp};
 
@@ -149,4 +150,73 @@ fn fuse_says_when_the_horizon_lags_the_motion_and_auto_uses_the_residual_rule() 
         out.to_str().unwrap(),
     ]);
     assert!(!o.status.success() && stderr(&o).contains("mmse-ufir"));
+}
+
+#[test]
+fn a_malformed_whole_number_names_the_option_the_value_and_the_range() {
+    // every whole-number option of every command (`mimu CMD --help`), as "ARGS: the message
+    // after `must be a whole number`"; refused while parsing, before any file is looked at
+    let cases = [
+        "fuse LOG --calib C -o O --order -1: from 1 to 3",
+        "fuse LOG --calib C -o O --order 4: from 1 to 3",
+        "fuse LOG --calib C -o O --horizon -3: of samples, 0 or more, or `auto`",
+        "fuse LOG --calib C -o O --shift x: of samples from -2147483648 to 2147483647",
+        "fuse LOG --calib C -o O --accel-derivative-horizon -1: of samples from 3 to 255",
+        "compare LOG --calib C --horizon -3: of samples from 3 to 4096",
+        "compare LOG --calib C --horizon 2: of samples from 3 to 4096",
+        "compare LOG --calib C --single -1: , 0 or more",
+        "compare LOG --calib C --cpu-repeats 1.5: , 0 or more",
+        "compare LOG --calib C --accel-derivative-horizon x: of samples from 3 to 255",
+        "filter IN --order 0: from 1 to 3",
+        "filter IN --horizon -30: of samples, 2 or more",
+        "filter IN --shift -2.5: of samples from -2147483648 to 2147483647",
+        "horizon --rate 200 --order -1: from 1 to 3",
+        "horizon --rate 200 --min-horizon -1: of samples, 0 or more",
+        "horizon --rate 200 --max-horizon 1: of samples, 2 or more",
+        "simulate --seed -1: , 0 or more",
+        "simulate --decimals 70000: from 0 to 65535",
+        "simulate --threads -2: , 0 or more",
+        "reproduce --seed x: , 0 or more",
+        "reproduce --threads -1: , 0 or more",
+        "record - -o O --baud -9600: of bits per second, 0 or more",
+        "record - -o O --frames -1: of frames, 0 or more",
+    ];
+    for case in cases {
+        let (line, range) = case.split_once(": ").unwrap();
+        let args: Vec<&str> = line.split(' ').collect();
+        let (option, value) = (args[args.len() - 2], args[args.len() - 1]);
+        let o = mimu(&args);
+        assert_eq!(o.status.code(), Some(2), "{line}");
+        let e = stderr(&o);
+        let sep = if range.starts_with(',') { "" } else { " " };
+        let says = format!(
+            "error: invalid value '{value}' for '{option} <{}>': must be a whole number{sep}{range}\n",
+            option[2..].to_uppercase().replace('-', "_")
+        );
+        assert!(e.starts_with(&says), "{line}: {e}");
+    }
+    // negative numbers are still values: a float, a shift, a zoom start
+    let dir = tmp("whole");
+    let log = simulate_paper(&dir, "s.csv", &["--duration", "4", "--rate", "100"]);
+    let l = log.to_str().unwrap();
+    let svg = dir.join("z.svg");
+    ok(&mimu(&[
+        "plot",
+        l,
+        "--zoom",
+        "-1:2",
+        "-o",
+        svg.to_str().unwrap(),
+    ]));
+    let filtered = dir.join("f.csv");
+    ok(&mimu(&[
+        "filter",
+        l,
+        "--shift",
+        "-5",
+        "-o",
+        filtered.to_str().unwrap(),
+    ]));
+    let o = calibrate(&log, &dir.join("c.toml"), &["--from-s", "-0.5"]);
+    assert!(stderr(&o).contains("--from-s -0.5 s must be a time of 0 s or more"));
 }

@@ -24,7 +24,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::{Context, bail};
-use mimu::accel_stage::{AccelConfig, DEFAULT_DERIVATIVE_HORIZON, Spread};
+use mimu::accel_stage::{AccelConfig, DEFAULT_DERIVATIVE_HORIZON, MAX_DERIVATIVE_HORIZON, Spread};
 use mimu::compare::{CompareOptions, Score, compare, mean3, standard_specs};
 use mimu::pipeline::Method;
 use mimu::static_detect::{StaticOptions, detect_static};
@@ -33,8 +33,9 @@ use mimu_io::Calibration;
 
 use super::calib_check::{self, LogRate};
 use super::log_input::LogArgs;
-use super::methods::{self, KalmanArgs, Loaded};
+use super::methods::{self, KalmanArgs, Loaded, MAX_HORIZON};
 use super::paths::{Named, check_outputs, some};
+use crate::cli::whole;
 use crate::messages::message;
 
 /// Arguments of `mimu compare`.
@@ -51,8 +52,9 @@ pub struct Args {
     /// Its times are the log's clock or seconds from the log's start (see `mimu_cli` docs).
     #[arg(long)]
     pub truth: Option<PathBuf>,
-    /// N, the horizon of the UFIR methods (the Kalman filter's bandwidth is matched to it).
-    #[arg(long, default_value_t = 30)]
+    /// N, the horizon of the UFIR methods (the Kalman filter's bandwidth is matched to it;
+    /// the ramp methods, K = 2, need N > 2).
+    #[arg(long, default_value_t = 30, value_parser = whole(3..=MAX_HORIZON, "samples"))]
     pub horizon: usize,
     /// Without a truth: the log is at rest until this many seconds after its first frame, so
     /// the Allan terms and the std at constant rate are scored there (true rate 0). Without it
@@ -62,10 +64,10 @@ pub struct Args {
     #[arg(long, conflicts_with = "truth")]
     pub static_until_s: Option<f64>,
     /// Repetitions of each method's loop for the CPU figure (the fastest is kept).
-    #[arg(long, default_value_t = 3)]
+    #[arg(long, default_value_t = 3, value_parser = whole(0usize.., ""))]
     pub cpu_repeats: usize,
     /// The single IMU shown as the baseline.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = whole(0usize.., ""))]
     pub single: usize,
     #[command(flatten)]
     pub kalman: KalmanArgs,
@@ -74,7 +76,11 @@ pub struct Args {
     pub json: Option<PathBuf>,
     /// N of the centred ramp slope giving the angular acceleration of the lever-arm
     /// compensation (odd, >= 3), as in `mimu fuse`.
-    #[arg(long, default_value_t = DEFAULT_DERIVATIVE_HORIZON)]
+    #[arg(
+        long,
+        default_value_t = DEFAULT_DERIVATIVE_HORIZON,
+        value_parser = whole(3..=MAX_DERIVATIVE_HORIZON, "samples")
+    )]
     pub accel_derivative_horizon: usize,
 }
 

@@ -10,20 +10,27 @@ use mimu::filter_table::filter_csv;
 use mimu_core::ufir::PolyConfig;
 
 use super::paths::{Named, check_outputs, some};
+use crate::cli::whole;
 
 /// Arguments of `mimu filter`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
     /// K, the number of polynomial states: 1 = constant (the paper's random walk, a moving
     /// average), 2 = ramp, 3 = parabola.
-    #[arg(long, short = 'k', default_value_t = 1)]
+    #[arg(long, short = 'k', default_value_t = 1, value_parser = whole(1..=3usize, ""))]
     pub order: usize,
     /// N, the horizon in samples (N > K).
-    #[arg(long, short = 'n', default_value_t = 30)]
+    #[arg(long, short = 'n', default_value_t = 30, value_parser = whole(2usize.., "samples"))]
     pub horizon: usize,
     /// P, the shift in samples: 0 = filter, P < 0 = smoothing with |P| samples of look-ahead
     /// (-(N-1) <= P), P > 0 = prediction P samples ahead.
-    #[arg(long, short = 'p', default_value_t = 0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        short = 'p',
+        default_value_t = 0,
+        allow_hyphen_values = true,
+        value_parser = whole(i32::MIN.., "samples")
+    )]
     pub shift: i32,
     /// Input CSV with a header line (any CSV mimu reads: mimu's array CSV with its `#` lines,
     /// semicolons, tabs, units in the header); time columns are passed through.

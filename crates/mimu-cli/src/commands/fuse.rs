@@ -8,7 +8,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use mimu::accel_stage::{AccelConfig, AccelStage, DEFAULT_DERIVATIVE_HORIZON, RowJoin};
+use mimu::accel_stage::{
+    AccelConfig, AccelStage, DEFAULT_DERIVATIVE_HORIZON, MAX_DERIVATIVE_HORIZON, RowJoin,
+};
 use mimu::pipeline::{Method, Pipeline, PipelineConfig};
 use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, CsvWriter, Frame};
@@ -17,6 +19,7 @@ use super::calib_check;
 use super::fuse_fault::{EventLog, TraceLog};
 use super::log_input::{LogArgs, progress, report_stats};
 use super::paths::{Named, check_outputs, some};
+use crate::cli::whole;
 use crate::messages::message;
 
 /// The time-alignment error of readings interpolated onto a common grid from unaligned stamps,
@@ -39,13 +42,14 @@ pub enum HorizonArg {
     Auto,
 }
 
+/// A number of samples or `auto`. Any N goes here: the Kalman filter takes every N (0 as 1),
+/// the UFIR checks N > K and its capacity against --order.
 fn parse_horizon(s: &str) -> Result<HorizonArg, String> {
     match s.trim() {
         "auto" => Ok(HorizonArg::Auto),
-        n => n
-            .parse()
+        n => whole(0usize.., "samples")(n)
             .map(HorizonArg::Samples)
-            .map_err(|_| format!("`{s}` is not a number of samples or auto")),
+            .map_err(|e| format!("{e}, or `auto`")),
     }
 }
 
@@ -136,7 +140,7 @@ pub struct Args {
     #[arg(long, default_value = "mmse-ufir", value_parser = parse_method)]
     pub method: Method,
     /// K, the number of states of the UFIR model (1 = the paper's random walk, 2 = ramp, 3).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = whole(1..=3usize, ""))]
     pub order: usize,
     /// N, the UFIR horizon in samples (the paper's N_opt = 30), or `auto`: the N the residual
     /// rule picks on this log's own motion for the --order and --shift given, among the N the
@@ -147,7 +151,12 @@ pub struct Args {
     pub horizon: HorizonArg,
     /// p, the UFIR shift in samples: p < 0 smooths (output for time t + p / fs, written with
     /// that time stamp; with --order 2 nearly lag-free), p > 0 predicts.
-    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value_t = 0,
+        allow_hyphen_values = true,
+        value_parser = whole(i32::MIN.., "samples")
+    )]
     pub shift: i32,
     #[command(flatten)]
     pub kalman: super::methods::KalmanArgs,
@@ -162,7 +171,12 @@ pub struct Args {
     /// N of the centred ramp slope of the fused rate that gives the angular acceleration of
     /// the lever-arm compensation (odd, >= 3; 3 = the central difference): the accelerometer
     /// columns of a row wait (N - 1) / 2 frames for it.
-    #[arg(long, default_value_t = DEFAULT_DERIVATIVE_HORIZON, conflicts_with = "no_accel")]
+    #[arg(
+        long,
+        default_value_t = DEFAULT_DERIVATIVE_HORIZON,
+        conflicts_with = "no_accel",
+        value_parser = whole(3..=MAX_DERIVATIVE_HORIZON, "samples")
+    )]
     pub accel_derivative_horizon: usize,
     /// Detect faulty IMUs online and leave them out (stuck, saturation, step, burst, ramp, dead;
     /// adaptive variances): mimu_core::fault. Events go to stderr and to --events.

@@ -9,6 +9,7 @@ use anyhow::{Context, bail};
 use mimu::horizon::{HorizonChoice, HorizonRequest, choose};
 
 use super::paths::{Named, check_outputs, some};
+use crate::cli::whole;
 use mimu::horizon_noise::{from_calib, from_static};
 
 /// Arguments of `mimu horizon`.
@@ -37,13 +38,13 @@ pub struct Args {
     #[arg(long)]
     pub data: Option<PathBuf>,
     /// K, the number of states of the UFIR model (1 = random walk, 2 = ramp, 3).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = whole(1..=3usize, ""))]
     pub order: usize,
     /// Shortest horizon in the table (default K + 1).
-    #[arg(long)]
+    #[arg(long, value_parser = whole(0usize.., "samples"))]
     pub min_horizon: Option<usize>,
     /// Longest horizon in the table, samples.
-    #[arg(long, default_value_t = 200)]
+    #[arg(long, default_value_t = 200, value_parser = whole(2usize.., "samples"))]
     pub max_horizon: usize,
     /// Write the table and the choices as JSON to this file, `-` for stdout (then no table).
     #[arg(long)]

@@ -7,9 +7,11 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
 
-use crate::messages::message_part;
 use anyhow::Context;
 use mimu::record::{Limits, Source, record};
+
+use crate::cli::whole;
+use crate::messages::message_part;
 
 /// Arguments of `mimu record`.
 #[derive(Debug, clap::Args)]
@@ -20,10 +22,10 @@ pub struct Args {
     #[arg(short = 'o', long)]
     pub output: PathBuf,
     /// Serial speed, bits per second (the board's UART0 runs at 921600).
-    #[arg(long, default_value_t = 921_600)]
+    #[arg(long, default_value_t = 921_600, value_parser = whole(0u32.., "bits per second"))]
     pub baud: u32,
     /// Stop after this many frames.
-    #[arg(long, conflicts_with = "duration")]
+    #[arg(long, conflicts_with = "duration", value_parser = whole(0u64.., "frames"))]
     pub frames: Option<u64>,
     /// Stop after this many seconds.
     #[arg(long)]

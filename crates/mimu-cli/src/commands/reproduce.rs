@@ -7,9 +7,11 @@ use std::process::ExitCode;
 
 use anyhow::Context;
 
-use crate::messages::message;
 use mimu::reproduce::experiments::Plan;
 use mimu::reproduce::run::STEPS;
+
+use crate::cli::whole;
+use crate::messages::message;
 
 /// Arguments of `mimu reproduce`.
 #[derive(Debug, clap::Args)]
@@ -18,13 +20,13 @@ pub struct Args {
     #[arg(long, default_value = "mimu-reproduce")]
     pub out: PathBuf,
     /// Seed of the simulation.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = whole(0u64.., ""))]
     pub seed: u64,
     /// Short runs (under a minute on two cores) instead of the paper's durations.
     #[arg(long)]
     pub quick: bool,
     /// Simulator threads (the results do not depend on it); default: all cores.
-    #[arg(long)]
+    #[arg(long, value_parser = whole(0usize.., ""))]
     pub threads: Option<usize>,
 }
 

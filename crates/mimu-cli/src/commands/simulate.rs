@@ -11,6 +11,7 @@ use mimu::simulate::{
 use mimu_sim::ProfileSpec;
 
 use super::paths::{Named, check_outputs, some};
+use crate::cli::whole;
 use crate::messages::message;
 
 /// Output format of `mimu simulate`.
@@ -45,7 +46,7 @@ pub struct Args {
     #[arg(long)]
     pub dlpf: Option<String>,
     /// Seed of the random numbers: the same seed gives the same bytes.
-    #[arg(long, default_value_t = 0)]
+    #[arg(long, default_value_t = 0, value_parser = whole(0u64.., ""))]
     pub seed: u64,
     /// Output log; `.csv` gives the array CSV, anything else the binary log (see --format).
     #[arg(short = 'o', long, required_unless_present = "dump_config")]
@@ -57,10 +58,10 @@ pub struct Args {
     #[arg(long)]
     pub truth: Option<PathBuf>,
     /// Decimals of the rates in CSV output (6 = 1e-6 deg/s).
-    #[arg(long, default_value_t = 6)]
+    #[arg(long, default_value_t = 6, value_parser = whole(0..=usize::from(u16::MAX), ""))]
     pub decimals: usize,
     /// Threads (the output does not depend on it); default: all cores.
-    #[arg(long)]
+    #[arg(long, value_parser = whole(0usize.., ""))]
     pub threads: Option<usize>,
     /// Print the effective array configuration as TOML and exit.
     #[arg(long)]
