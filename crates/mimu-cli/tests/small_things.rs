@@ -1,7 +1,8 @@
 //! Smaller things a user meets: `mimu fuse --shift` stamps (none before the log, fixed
 //! decimals), a 10-sample log in `mimu allan` (deviations, no noise terms), `--rate` in every
 //! command (with `--rate-hz` kept as an alias), negative numbers taken as values, a malformed
-//! whole number refused with its option, value and range.
+//! whole number refused with its option, value and range, a bad number in a log named with its
+//! file once.
 mod common;
 use common::{calibrate, mimu, ok, simulate_and_calibrate, simulate_paper, stderr, tmp};
 
@@ -219,4 +220,57 @@ fn a_malformed_whole_number_names_the_option_the_value_and_the_range() {
     ]));
     let o = calibrate(&log, &dir.join("c.toml"), &["--from-s", "-0.5"]);
     assert!(stderr(&o).contains("--from-s -0.5 s must be a time of 0 s or more"));
+}
+
+#[test]
+fn an_unreadable_number_names_its_file_once() {
+    let dir = tmp("bad-number");
+    let sim = simulate_and_calibrate(&dir, &["--duration", "20", "--seed", "2"], &[]);
+    // the last line of the log gets `abc` (read last: the rate is measured on the lines before)
+    let text = std::fs::read_to_string(&sim.log).unwrap();
+    let mut lines: Vec<String> = text.lines().map(String::from).collect();
+    let last = lines.len() - 1;
+    let (t, rest) = lines[last].split_once(',').unwrap();
+    let rest = rest.split_once(',').unwrap().1;
+    lines[last] = format!("{t},abc,{rest}");
+    let bad = dir.join("sms_bad.csv");
+    std::fs::write(&bad, lines.join("\n") + "\n").unwrap();
+    let (b, c) = (bad.to_str().unwrap(), sim.calib.to_str().unwrap());
+    let out = dir.join("o.csv");
+    let o = out.to_str().unwrap();
+    for args in [
+        &["fuse", b, "--calib", c, "-o", o][..],
+        &["fuse", b, "--calib", c, "-o", o, "--horizon", "auto"],
+        &["fuse", b, "--calib", c, "-o", o, "--method", "mean"],
+        &["compare", b, "--calib", c, "--cpu-repeats", "1"],
+        &["info", b],
+        &["horizon", "--rate", "200", "--static", b],
+        &["horizon", "--rate", "200", "--calib", c, "--data", b],
+    ] {
+        let r = mimu(args);
+        assert_eq!(r.status.code(), Some(2), "{args:?}");
+        let e = stderr(&r);
+        let says = format!(
+            "error: {b}:line {}: column 2 (`imu0.gx`): `abc` is not a number",
+            last + 1
+        );
+        assert!(e.contains(&says), "{args:?}: {e}");
+        assert!(!e.contains("sms_bad.csv: "), "{args:?}: {e}");
+    }
+    // an error that does not name the file still gets it in front
+    let one = dir.join("one.csv");
+    std::fs::write(&one, lines[..4].join("\n") + "\n").unwrap();
+    let r = mimu(&[
+        "compare",
+        one.to_str().unwrap(),
+        "--calib",
+        c,
+        "--time-unit",
+        "s",
+    ]);
+    assert!(
+        stderr(&r).contains(&format!("{}: the log has 1 frames", one.display())),
+        "{}",
+        stderr(&r)
+    );
 }

@@ -40,6 +40,17 @@ impl Error {
     pub fn context(self, context: impl std::fmt::Display) -> Self {
         Error::Invalid(format!("{context}: {self}"))
     }
+
+    /// The error with the input `file` it concerns in front of its message (`log.csv: the log
+    /// has 1 frames; need at least 2`), unless it names its file itself: a mimu-io error (file,
+    /// line or offset) stays as it is rather than `log.csv: log.csv:line 12: ...`, and so does
+    /// a failed write of an output (no input's fault; a closed pipe stays recognisable).
+    pub fn in_file(self, file: impl std::fmt::Display) -> Self {
+        match self {
+            Error::Io(_) | Error::Write(_) => self,
+            e => e.context(file),
+        }
+    }
 }
 
 /// Result with [`Error`].

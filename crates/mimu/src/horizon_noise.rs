@@ -98,7 +98,7 @@ pub fn from_calib(path: &Path, rate_hz: f64) -> Result<Noise> {
 /// Reads a whole log into memory.
 pub fn load(path: &Path) -> Result<Loaded> {
     let mut r = mimu_io::open_log(&[path.to_path_buf()], &ReadOptions::default())?;
-    Loaded::read(r.as_mut()).map_err(|e| e.context(path.display()))
+    Loaded::read(r.as_mut()).map_err(|e| e.in_file(path.display()))
 }
 
 /// The fused noise measured on a static log (the Allan deviation of the fused rate).

@@ -182,7 +182,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     check_outputs(&inputs, &outputs)?;
     let mut reader = args.log.open()?;
     let nominal_hz = reader.meta().nominal_rate_hz;
-    let log = Loaded::read(reader.as_mut()).with_context(|| args.log.display())?;
+    let log = Loaded::read(reader.as_mut()).map_err(|e| e.in_file(args.log.display()))?;
     let calib = Calibration::read(&args.calib)?;
     methods::check_imu_count(&calib, &args.calib, log.imu_count)?;
     let rate_hz = log.rate_hz();
@@ -289,7 +289,7 @@ fn accel_spread(args: &Args, calib: &Calibration, rate_hz: f64) -> anyhow::Resul
         compensate: true,
     };
     let s = mimu::accel_stage::spread(reader.as_mut(), calib, rate_hz, config)
-        .with_context(|| args.log.display())?;
+        .map_err(|e| e.in_file(args.log.display()))?;
     for note in &s.notes {
         message!("note: {note}");
     }

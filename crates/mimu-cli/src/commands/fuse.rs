@@ -67,7 +67,8 @@ fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
     }
     let (order, shift) = (args.order, args.shift);
     let mut reader = args.log.open()?;
-    let log = mimu::methods::Loaded::read(reader.as_mut()).with_context(|| args.log.display())?;
+    let log =
+        mimu::methods::Loaded::read(reader.as_mut()).map_err(|e| e.in_file(args.log.display()))?;
     // up to a second of samples, twice the given N, and the centred window 1 - 2p for p < 0
     let shortest = mimu_core::horizon::shortest_horizon(order, shift);
     let longest = (rate_hz.round() as usize)

@@ -6,7 +6,6 @@ use std::io::Write;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use anyhow::Context;
 use mimu::info::{InfoOptions, Summary, summarize};
 use mimu_io::Calibration;
 
@@ -108,7 +107,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let bar = progress(reader.as_ref(), "info");
     let summary = summarize(reader.as_mut(), &options, &mut |b| bar.set_position(b));
     bar.finish_and_clear();
-    let summary = summary.with_context(|| args.log.display())?;
+    let summary = summary.map_err(|e| e.in_file(args.log.display()))?;
     // io errors (a closed pipe) are returned, not panicked on as println! does
     let mut out = std::io::stdout().lock();
     print_log(&mut out, &args, &meta, &reader.stats(), &summary)?;
