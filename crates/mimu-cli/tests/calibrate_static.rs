@@ -1,6 +1,7 @@
 //! `mimu calibrate` uses only the stretches at rest of a log: a moving log (a 0.5 Hz sine) is
 //! refused, a log with motion between rests is calibrated from the rests, a window past the end
-//! is an error; `mimu compare` without a truth scores the Allan columns only where at rest.
+//! is an error; `mimu compare` without a truth scores the Allan columns only where at rest, or
+//! in the window `--from-s/--to-s` given as for `mimu calibrate`.
 mod common;
 use common::{calibrate, mimu, ok, simulate_paper, stderr, tmp};
 
@@ -148,6 +149,74 @@ fn compare_without_truth_needs_a_stretch_at_rest() {
     // --static-until-s past the end
     let o = compare_table(&mixed, &calib, &["--static-until-s", "61"]);
     assert!(!o.status.success() && stderr(&o).contains("past the end of the log"));
+}
+
+#[test]
+fn compare_takes_its_rest_as_calibrate_takes_its_window() {
+    // both commands name the static window --from-s/--to-s; compare kept --static-until-s
+    for cmd in ["calibrate", "compare"] {
+        let help = String::from_utf8_lossy(&mimu(&[cmd, "--help"]).stdout).into_owned();
+        assert!(
+            help.contains("--from-s <FROM_S>") && help.contains("--to-s <TO_S>"),
+            "{cmd}: {help}"
+        );
+    }
+    let dir = tmp("window");
+    let calib_log = simulate(&dir, "calib", "static", "4");
+    let calib = dir.join("calib.toml");
+    ok(&calibrate(&calib_log, &calib, &[]));
+    // at rest only in the middle: a window from the start cannot reach it
+    let log = simulate(
+        &dir,
+        "mid",
+        "seq:sine:0.5:45@20,static@20,sine:0.5:45@20",
+        "8",
+    );
+    let mmse_arw = |extra: &[&str]| {
+        let o = compare_table(&log, &calib, extra);
+        ok(&o);
+        let t = String::from_utf8_lossy(&o.stdout).into_owned();
+        let mmse = t.lines().find(|l| l.starts_with("mmse ")).unwrap();
+        let arw: f64 = mmse.split_whitespace().nth(1).unwrap().parse().unwrap();
+        (t, arw)
+    };
+    let (t, arw) = mmse_arw(&["--from-s", "20", "--to-s", "40"]);
+    assert!(
+        t.contains("output at rest (--from-s/--to-s): 20.00-40.00 s"),
+        "{t}"
+    );
+    // four IMUs fused by inverse variance: about 0.0051 deg/sqrt(s)
+    assert!((0.004..0.0065).contains(&arw), "{t}");
+    // --to-s alone is the first seconds, as --static-until-s was: in motion here
+    let (t, moving) = mmse_arw(&["--to-s", "20"]);
+    assert!(t.contains("0.00-20.00 s") && moving > 1.0, "{t}");
+    assert_eq!(mmse_arw(&["--static-until-s", "20"]).1, moving);
+    // the window's rules are calibrate's
+    for (window, says) in [
+        (
+            &["--from-s", "30", "--to-s", "20"][..],
+            "--from-s 30 s must be before --to-s 20 s",
+        ),
+        (
+            &["--from-s", "-1"],
+            "--from-s -1 s must be a time of 0 s or more",
+        ),
+        (
+            &["--from-s", "61"],
+            "--from-s 61 s is past the end of the log",
+        ),
+    ] {
+        let o = compare_table(&log, &calib, window);
+        assert!(!o.status.success(), "{window:?}");
+        assert!(stderr(&o).contains(says), "{window:?}: {}", stderr(&o));
+        let o = calibrate(&log, &dir.join("w.toml"), window);
+        assert!(!o.status.success(), "{window:?}");
+        assert!(
+            stderr(&o).contains(says),
+            "calibrate {window:?}: {}",
+            stderr(&o)
+        );
+    }
 }
 
 #[test]

@@ -9,7 +9,7 @@ use mimu::static_detect::{StaticOptions, describe_s};
 use mimu_io::kalibr::KalibrChain;
 use mimu_io::kalibr_match::Matching;
 
-use super::log_input::{LogArgs, progress, report_stats, sections};
+use super::log_input::{LogArgs, check_window, progress, report_stats, sections};
 use super::paths::{Named, check_outputs, some};
 use crate::messages::message;
 
@@ -85,18 +85,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     inputs.extend(some("--kalibr-chain", &args.kalibr_chain));
     inputs.extend(some("--sections", &args.sections));
     check_outputs(&inputs, &[Named::new("-o", &args.output)])?;
-    for (name, v) in [("--from-s", args.from_s), ("--to-s", args.to_s)] {
-        if let Some(v) = v
-            && !(v.is_finite() && v >= 0.0)
-        {
-            bail!("{name} {v} s must be a time of 0 s or more after the log's first sample");
-        }
-    }
-    if let (Some(a), Some(b)) = (args.from_s, args.to_s)
-        && a >= b
-    {
-        bail!("--from-s {a} s must be before --to-s {b} s");
-    }
+    check_window(args.from_s, args.to_s)?;
     let selection = match &args.sections {
         Some(path) => Selection::Sections(sections(path, &args.static_sections)?),
         None if !args.static_sections.is_empty() => bail!("--static needs --sections"),

@@ -32,7 +32,7 @@ use mimu::truth::read_truth;
 use mimu_io::Calibration;
 
 use super::calib_check::{self, LogRate};
-use super::log_input::LogArgs;
+use super::log_input::{LogArgs, check_window};
 use super::methods::{self, KalmanArgs, Loaded, MAX_HORIZON};
 use super::paths::{Named, check_outputs, some};
 use crate::cli::whole;
@@ -56,13 +56,19 @@ pub struct Args {
     /// the ramp methods, K = 2, need N > 2).
     #[arg(long, default_value_t = 30, value_parser = whole(3..=MAX_HORIZON, "samples"))]
     pub horizon: usize,
-    /// Without a truth: the log is at rest until this many seconds after its first frame, so
-    /// the Allan terms and the std at constant rate are scored there (true rate 0). Without it
-    /// (and without --truth) they are scored over the longest stretch at rest the
-    /// moving-variance test finds (`mimu::static_detect`, against the calibration's ARW), and
-    /// left out ("-") if there is none.
+    /// Without a truth: the log is at rest from this time on, s after its first frame (up to
+    /// --to-s if given), so the Allan terms and the std at constant rate are scored there (true
+    /// rate 0); the window is chosen as in `mimu calibrate`. Without --from-s and --to-s (and
+    /// without --truth) they are scored over the longest stretch at rest the moving-variance
+    /// test finds (`mimu::static_detect`, against the calibration's ARW), and left out ("-")
+    /// if there is none.
     #[arg(long, conflicts_with = "truth")]
-    pub static_until_s: Option<f64>,
+    pub from_s: Option<f64>,
+    /// Without a truth: the log is at rest before this time, s after its first frame (from
+    /// --from-s if given, else from the start; see --from-s). `--static-until-s`, its former
+    /// name, is an alias.
+    #[arg(long, visible_alias = "static-until-s", conflicts_with = "truth")]
+    pub to_s: Option<f64>,
     /// Repetitions of each method's loop for the CPU figure (the fastest is kept).
     #[arg(long, default_value_t = 3, value_parser = whole(0usize.., ""))]
     pub cpu_repeats: usize,
@@ -109,35 +115,51 @@ impl Rest {
         };
         match self {
             Rest::Truth => "error against the truth".into(),
-            Rest::Given(r) => format!("output at rest (--static-until-s): {}", span(r)),
+            Rest::Given(r) => format!("output at rest (--from-s/--to-s): {}", span(r)),
             Rest::Found(r) => format!(
                 "output over the longest stretch at rest (moving-variance test, mimu::static_detect): {}",
                 span(r)
             ),
             Rest::None => {
                 "no stretch at rest found (moving-variance test, mimu::static_detect): the ARW, \
-                 bias instability and std columns need one or a truth (--truth, --static-until-s)"
+                 bias instability and std columns need one or a truth (--truth, --from-s/--to-s)"
                     .into()
             }
         }
     }
 }
 
-/// The frames at rest: the first `static_until_s` seconds, else the longest stretch found by
-/// the moving-variance test against the calibration's white noise (`sigma^2 = ARW^2 rate`).
-fn at_rest(log: &Loaded, calib: &Calibration, static_until_s: Option<f64>) -> anyhow::Result<Rest> {
+/// The frames at rest: those from `from_s` to before `to_s` seconds after the first frame
+/// when either is given, else the longest stretch found by the moving-variance test against
+/// the calibration's white noise (`sigma^2 = ARW^2 rate`).
+fn at_rest(
+    log: &Loaded,
+    calib: &Calibration,
+    from_s: Option<f64>,
+    to_s: Option<f64>,
+) -> anyhow::Result<Rest> {
     let t0 = log.t_s[0];
     let span_s = log.t_s[log.t_s.len() - 1] - t0;
-    if let Some(s) = static_until_s {
-        if !(s.is_finite() && s > 0.0) {
-            bail!("--static-until-s {s} s must be positive");
+    if from_s.is_some() || to_s.is_some() {
+        check_window(from_s, to_s)?;
+        for (name, v) in [("--from-s", from_s), ("--to-s", to_s)] {
+            if let Some(v) = v
+                && v > span_s + 1.0 / log.rate_hz()
+            {
+                bail!("{name} {v} s is past the end of the log ({span_s:.3} s long)");
+            }
         }
-        if s > span_s + 1.0 / log.rate_hz() {
-            bail!("--static-until-s {s} s is past the end of the log ({span_s:.3} s long)");
+        // the first frame at or after a time (the stamps increase)
+        let first_from = |s: f64| log.t_s.partition_point(|t| t - t0 < s);
+        let frames = from_s.map_or(0, first_from)..to_s.map_or(log.t_s.len(), first_from);
+        if frames.is_empty() {
+            let end = to_s.map_or("its end".to_string(), |t| format!("before {t} s"));
+            bail!(
+                "--from-s/--to-s: no frame of the log lies from {} s to {end}",
+                from_s.unwrap_or(0.0)
+            );
         }
-        return Ok(Rest::Given(
-            0..log.t_s.iter().take_while(|t| **t - t0 < s).count(),
-        ));
+        return Ok(Rest::Given(frames));
     }
     let rate_hz = log.rate_hz();
     let to_log = calib.gyro_unit.factor_to(log.unit);
@@ -210,7 +232,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let rest = if truth.is_some() {
         Rest::Truth
     } else {
-        at_rest(&log, &calib, args.static_until_s)?
+        at_rest(&log, &calib, args.from_s, args.to_s)?
     };
     let static_frames = match &rest {
         Rest::Given(r) | Rest::Found(r) => Some(r.clone()),

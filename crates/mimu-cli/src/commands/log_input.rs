@@ -175,6 +175,25 @@ pub fn report_stats(stats: &ReadStats) {
     }
 }
 
+/// The window `--from-s`/`--to-s` of `mimu calibrate` and `mimu compare` (seconds after the
+/// log's first sample, `[from, to)`), checked on its own: each a time of 0 s or more, the start
+/// before the end. Whether it lies within the log is checked once the log is read.
+pub fn check_window(from_s: Option<f64>, to_s: Option<f64>) -> anyhow::Result<()> {
+    for (name, v) in [("--from-s", from_s), ("--to-s", to_s)] {
+        if let Some(v) = v
+            && !(v.is_finite() && v >= 0.0)
+        {
+            bail!("{name} {v} s must be a time of 0 s or more after the log's first sample");
+        }
+    }
+    if let (Some(a), Some(b)) = (from_s, to_s)
+        && a >= b
+    {
+        bail!("--from-s {a} s must be before --to-s {b} s");
+    }
+    Ok(())
+}
+
 /// Loads imucal-style sections (`{"name": {"start": i, "end": j}, ...}`, sample indices) and
 /// returns the `[start, end)` ranges of `names` (all sections if `names` is empty).
 pub fn sections(
