@@ -8,7 +8,9 @@ use std::process::ExitCode;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use mimu::accel_stage::{AccelConfig, AccelStage, DEFAULT_DERIVATIVE_HORIZON, RowJoin};
+use mimu::accel_stage::{
+    AccelConfig, AccelStage, DEFAULT_DERIVATIVE_HORIZON, MAX_DERIVATIVE_HORIZON, RowJoin,
+};
 use mimu::pipeline::{Method, Pipeline, PipelineConfig};
 use mimu_core::ufir::PolyConfig;
 use mimu_io::{Calibration, CsvWriter, Frame};
@@ -17,6 +19,8 @@ use super::calib_check;
 use super::fuse_fault::{EventLog, TraceLog};
 use super::log_input::{LogArgs, progress, report_stats};
 use super::paths::{Named, check_outputs, some};
+use crate::cli::whole;
+use crate::messages::message;
 
 /// The time-alignment error of readings interpolated onto a common grid from unaligned stamps,
 /// in grid periods, for the fault detector (`FaultConfig::stamp_error_s`): half a period of
@@ -38,13 +42,14 @@ pub enum HorizonArg {
     Auto,
 }
 
+/// A number of samples or `auto`. Any N goes here: the Kalman filter takes every N (0 as 1),
+/// the UFIR checks N > K and its capacity against --order.
 fn parse_horizon(s: &str) -> Result<HorizonArg, String> {
     match s.trim() {
         "auto" => Ok(HorizonArg::Auto),
-        n => n
-            .parse()
+        n => whole(0usize.., "samples")(n)
             .map(HorizonArg::Samples)
-            .map_err(|_| format!("`{s}` is not a number of samples or auto")),
+            .map_err(|e| format!("{e}, or `auto`")),
     }
 }
 
@@ -62,7 +67,8 @@ fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
     }
     let (order, shift) = (args.order, args.shift);
     let mut reader = args.log.open()?;
-    let log = mimu::methods::Loaded::read(reader.as_mut()).with_context(|| args.log.display())?;
+    let log =
+        mimu::methods::Loaded::read(reader.as_mut()).map_err(|e| e.in_file(args.log.display()))?;
     // up to a second of samples, twice the given N, and the centred window 1 - 2p for p < 0
     let shortest = mimu_core::horizon::shortest_horizon(order, shift);
     let longest = (rate_hz.round() as usize)
@@ -89,7 +95,7 @@ fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
     let unit = c.unit;
     let u = |dps2: f64| c.in_unit2(dps2);
     let Some(n) = given else {
-        eprintln!(
+        message!(
             "--horizon auto: N = {} (the residual rule on this log's motion at p = {shift} over \
              {shortest} <= N <= {longest}{}; estimated output MSE {:.3e} ({unit})^2 over x/y/z)",
             c.best.0,
@@ -103,7 +109,7 @@ fn horizon(args: &Args, rate_hz: f64) -> anyhow::Result<usize> {
         return Ok(c.best.0);
     };
     if c.lag_exceeds_noise() {
-        eprintln!(
+        message!(
             "note: at N = {n}, p = {shift} the lag error on this log's own motion exceeds the \
              noise the filter removes ({:.3e} > {:.3e} ({unit})^2; estimated output MSE {:.3e} > \
              fused white noise {:.3e} ({unit})^2, x/y/z summed); the residual rule picks N = {} \
@@ -135,7 +141,7 @@ pub struct Args {
     #[arg(long, default_value = "mmse-ufir", value_parser = parse_method)]
     pub method: Method,
     /// K, the number of states of the UFIR model (1 = the paper's random walk, 2 = ramp, 3).
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = whole(1..=3usize, ""))]
     pub order: usize,
     /// N, the UFIR horizon in samples (the paper's N_opt = 30), or `auto`: the N the residual
     /// rule picks on this log's own motion for the --order and --shift given, among the N the
@@ -146,7 +152,12 @@ pub struct Args {
     pub horizon: HorizonArg,
     /// p, the UFIR shift in samples: p < 0 smooths (output for time t + p / fs, written with
     /// that time stamp; with --order 2 nearly lag-free), p > 0 predicts.
-    #[arg(long, default_value_t = 0, allow_hyphen_values = true)]
+    #[arg(
+        long,
+        default_value_t = 0,
+        allow_hyphen_values = true,
+        value_parser = whole(i32::MIN.., "samples")
+    )]
     pub shift: i32,
     #[command(flatten)]
     pub kalman: super::methods::KalmanArgs,
@@ -161,7 +172,12 @@ pub struct Args {
     /// N of the centred ramp slope of the fused rate that gives the angular acceleration of
     /// the lever-arm compensation (odd, >= 3; 3 = the central difference): the accelerometer
     /// columns of a row wait (N - 1) / 2 frames for it.
-    #[arg(long, default_value_t = DEFAULT_DERIVATIVE_HORIZON, conflicts_with = "no_accel")]
+    #[arg(
+        long,
+        default_value_t = DEFAULT_DERIVATIVE_HORIZON,
+        conflicts_with = "no_accel",
+        value_parser = whole(3..=MAX_DERIVATIVE_HORIZON, "samples")
+    )]
     pub accel_derivative_horizon: usize,
     /// Detect faulty IMUs online and leave them out (stuck, saturation, step, burst, ramp, dead;
     /// adaptive variances): mimu_core::fault. Events go to stderr and to --events.
@@ -215,7 +231,7 @@ fn accel_stage(
         return Ok(None);
     }
     if !meta.has_accel() {
-        eprintln!("note: the log has no accelerometers: the output has the rate only (t,gx,gy,gz)");
+        message!("note: the log has no accelerometers: the output has the rate only (t,gx,gy,gz)");
         return Ok(None);
     }
     if args.shift > 0 && args.method == Method::MmseUfir {
@@ -237,7 +253,7 @@ fn accel_stage(
     )
     .with_context(|| args.calib.display().to_string())?;
     for note in stage.notes() {
-        eprintln!("note: {note}");
+        message!("note: {note}");
     }
     Ok(Some(stage))
 }
@@ -380,7 +396,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     if let Some(log) = trace {
         log.finish()?;
     }
-    eprintln!(
+    message!(
         "fused {frames} frames of {} IMUs with {}: {rows} rows [{unit}{}, body frame] to {}; \
          {} frames without a row (no valid IMU, or a smoothed time before the log's first \
          stamp); {:.3} s",

@@ -10,6 +10,9 @@ use std::time::{Duration, Instant};
 use anyhow::Context;
 use mimu::record::{Limits, Source, record};
 
+use crate::cli::whole;
+use crate::messages::message_part;
+
 /// Arguments of `mimu record`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -19,10 +22,10 @@ pub struct Args {
     #[arg(short = 'o', long)]
     pub output: PathBuf,
     /// Serial speed, bits per second (the board's UART0 runs at 921600).
-    #[arg(long, default_value_t = 921_600)]
+    #[arg(long, default_value_t = 921_600, value_parser = whole(0u32.., "bits per second"))]
     pub baud: u32,
     /// Stop after this many frames.
-    #[arg(long, conflicts_with = "duration")]
+    #[arg(long, conflicts_with = "duration", value_parser = whole(0u64.., "frames"))]
     pub frames: Option<u64>,
     /// Stop after this many seconds.
     #[arg(long)]
@@ -61,12 +64,12 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         |s| {
             if live && last.elapsed() >= Duration::from_millis(250) {
                 last = Instant::now();
-                eprint!("\r\x1b[2K{}", s.live_line());
+                message_part!("\r\x1b[2K{}", s.live_line());
             }
         },
     )?;
     if live {
-        eprint!("\r\x1b[2K");
+        message_part!("\r\x1b[2K");
     }
     let mut out = std::io::stdout();
     writeln!(out, "{}", stats.summary())?;

@@ -10,6 +10,9 @@ use anyhow::Context;
 use mimu::reproduce::experiments::Plan;
 use mimu::reproduce::run::STEPS;
 
+use crate::cli::whole;
+use crate::messages::message;
+
 /// Arguments of `mimu reproduce`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
@@ -17,13 +20,13 @@ pub struct Args {
     #[arg(long, default_value = "mimu-reproduce")]
     pub out: PathBuf,
     /// Seed of the simulation.
-    #[arg(long, default_value_t = 1)]
+    #[arg(long, default_value_t = 1, value_parser = whole(0u64.., ""))]
     pub seed: u64,
     /// Short runs (under a minute on two cores) instead of the paper's durations.
     #[arg(long)]
     pub quick: bool,
     /// Simulator threads (the results do not depend on it); default: all cores.
-    #[arg(long)]
+    #[arg(long, value_parser = whole(0usize.., ""))]
     pub threads: Option<usize>,
 }
 
@@ -48,7 +51,7 @@ impl Progress {
                 pb.inc(1);
                 pb.set_message(msg.to_string());
             }
-            None => eprintln!("mimu reproduce: {msg}"),
+            None => message!("mimu reproduce: {msg}"),
         }
     }
 }
@@ -69,15 +72,15 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         pb.finish_and_clear();
     }
     let failed = checks.iter().filter(|c| !c.1).count();
-    eprintln!("report: {}", out.join("report.md").display());
-    eprintln!(
+    message!("report: {}", out.join("report.md").display());
+    message!(
         "results: {} (figures beside it)",
         out.join("results.json").display()
     );
     if failed > 0 {
-        eprintln!("error: {failed} acceptance check(s) failed, see the report");
+        message!("error: {failed} acceptance check(s) failed, see the report");
         return Ok(ExitCode::from(1));
     }
-    eprintln!("all {} acceptance checks passed", checks.len());
+    message!("all {} acceptance checks passed", checks.len());
     Ok(ExitCode::SUCCESS)
 }
