@@ -14,8 +14,9 @@ target=${CARGO_TARGET_DIR:-$root/target}
 mimu=$target/release/mimu
 work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
+exec 3>&2 # the commands are printed here even where their own messages are silenced
 run() {
-    echo "+ mimu ${*}" >&2
+    echo "+ mimu ${*}" >&3
     "$mimu" "$@"
 }
 
