@@ -6,6 +6,6 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 cargo build --release -p mimu-cli
 out=${1:-out/reproduce}
-./target/release/mimu reproduce --out "$out"
+./target/release/mimu reproduce -o "$out"
 echo
 echo "report: $out/report.md (figures and results.json beside it)"

@@ -268,5 +268,5 @@ fn errors_name_the_problem() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
     let o = mimu(&["horizon", "--rate", "200", "--data", bad.to_str().unwrap()]);
     assert!(!o.status.success());
-    assert!(String::from_utf8_lossy(&o.stderr).contains("--data needs"));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--motion-log needs"));
 }

@@ -108,7 +108,7 @@ fn check(req: &HorizonRequest) -> Result<usize> {
 fn residual(req: &HorizonRequest, horizons: &[usize]) -> Result<Option<(usize, f64)>> {
     let (path, nz) = match (&req.data, &req.noise) {
         (Some(p), Some(nz)) => (p, nz),
-        (Some(_), None) => fail!("--data needs --calib or --static for sigma_v^2 (R_t)"),
+        (Some(_), None) => fail!("--motion-log needs --calib or --static-log for sigma_v^2 (R_t)"),
         _ => return Ok(None),
     };
     let log = load(path)?;
@@ -196,7 +196,7 @@ impl HorizonChoice {
             ),
         };
         let why_noise = match (have_noise, self.chosen[1]) {
-            (false, _) => "not applicable: needs --calib or --static".to_string(),
+            (false, _) => "not applicable: needs --calib or --static-log".to_string(),
             (true, None) => "not applicable: no rate random walk (RRW) known, so nothing balances the white noise and the longest horizon always wins".to_string(),
             (true, Some(n)) => format!(
                 "minimum of sigma_v^2 NPG(N) + sigma_w^2 sum c_l^2 (sigma_v = ARW sqrt(fs), sigma_w = RRW / sqrt(fs)){}{}",
@@ -211,13 +211,13 @@ impl HorizonChoice {
             ),
         };
         let why_res = match (&req.data, self.residual_mse) {
-            (None, _) => "not applicable: needs --data".to_string(),
+            (None, _) => "not applicable: needs --motion-log".to_string(),
             (Some(p), Some(m)) => format!(
                 "minimum over N of V^2(N) - sigma_v^2 + 2 sigma_v^2 NPG(N) on the fused {} (summed MSE estimate {m:.4e} (deg/s)^2 over x/y/z)",
                 p.display()
             ),
             (Some(_), None) => format!(
-                "not applicable: --data is shorter than N = {}",
+                "not applicable: --motion-log is shorter than N = {}",
                 req.max_horizon
             ),
         };
@@ -380,7 +380,7 @@ mod tests {
                     data: Some("x.csv".into()),
                     ..request()
                 },
-                "--data needs",
+                "--motion-log needs",
             ),
         ] {
             let e = choose(req).err().expect(what).to_string();

@@ -37,8 +37,9 @@ pub struct Args {
     /// or `phase` (angle, time error).
     #[arg(long, default_value = "rate", value_parser = parse_kind)]
     pub data: DataKind,
-    /// Sample rate, Hz (required for plain text; checked against a `t` column).
-    #[arg(long)]
+    /// Sample rate, Hz (required for plain text; checked against a `t` column; `--rate-hz` is
+    /// an alias, as in every command).
+    #[arg(long = "rate", visible_alias = "rate-hz")]
     pub rate: Option<f64>,
     /// Tau grid: octave, decade, all (m = 1..N/2, O(N^2): short logs), per-decade:K, or seconds t1,t2,...;
     /// tau is rounded to m = round(tau * rate) and the m used is reported.

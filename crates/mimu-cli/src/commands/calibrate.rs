@@ -49,8 +49,13 @@ pub struct Args {
     /// Static sections as JSON `{"name": {"start": i, "end": j}}` (sample indices, imucal style).
     #[arg(long)]
     pub sections: Option<PathBuf>,
-    /// Which sections are static (comma separated); default all of --sections.
-    #[arg(long = "static", value_delimiter = ',')]
+    /// Which sections are static (comma separated); default all of --sections (`--static` is
+    /// its former name).
+    #[arg(
+        long = "static-sections",
+        visible_alias = "static",
+        value_delimiter = ','
+    )]
     pub static_sections: Vec<String>,
     /// Use the whole log (or the --from-s/--to-s window) as it is, without looking for the
     /// stretches at rest (the default finds them: `mimu::static_detect`). Like
@@ -88,7 +93,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     check_window(args.from_s, args.to_s)?;
     let selection = match &args.sections {
         Some(path) => Selection::Sections(sections(path, &args.static_sections)?),
-        None if !args.static_sections.is_empty() => bail!("--static needs --sections"),
+        None if !args.static_sections.is_empty() => bail!("--static-sections needs --sections"),
         None if args.from_s.is_none() && args.to_s.is_none() && args.whole_log => Selection::All,
         None if args.from_s.is_none() && args.to_s.is_none() => {
             if !(args.min_static_s.is_finite() && args.min_static_s > 0.0) {

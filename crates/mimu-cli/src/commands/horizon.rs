@@ -15,14 +15,15 @@ use mimu::horizon_noise::{from_calib, from_static};
 /// Arguments of `mimu horizon`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Sample rate of the filter, Hz.
-    #[arg(long)]
+    /// Sample rate of the filter, Hz (`--rate-hz` is an alias, as in every command).
+    #[arg(long = "rate", visible_alias = "rate-hz")]
     pub rate: f64,
     /// Calibration (TOML) giving the noise: ARW per IMU and axis, RRW if present.
     #[arg(long, conflicts_with = "static_log")]
     pub calib: Option<PathBuf>,
-    /// A static log giving the noise instead: Allan deviation of its fused rate.
-    #[arg(long = "static", value_name = "LOG")]
+    /// A static log giving the noise instead: Allan deviation of its fused rate (`--static` is
+    /// its former name).
+    #[arg(long = "static-log", visible_alias = "static", value_name = "LOG")]
     pub static_log: Option<PathBuf>,
     /// Frequency F of the expected input sine, Hz.
     #[arg(long, requires = "amplitude")]
@@ -33,9 +34,9 @@ pub struct Args {
     /// The amplitude rule's bound on the attenuation at F, percent.
     #[arg(long, default_value_t = 1.0)]
     pub max_attenuation: f64,
-    /// A dynamic log for the data-driven residual rule (fused with the calibration's or the
-    /// static log's biases and weights).
-    #[arg(long)]
+    /// A log in motion for the data-driven residual rule (fused with the calibration's or the
+    /// static log's biases and weights; `--data` is its former name).
+    #[arg(long = "motion-log", visible_alias = "data", value_name = "LOG")]
     pub data: Option<PathBuf>,
     /// K, the number of states of the UFIR model (1 = random walk, 2 = ramp, 3).
     #[arg(long, default_value_t = 1, value_parser = whole(1..=3usize, ""))]
@@ -62,8 +63,8 @@ fn fmt(v: Option<f64>, prec: usize) -> String {
 pub fn run(args: Args) -> anyhow::Result<ExitCode> {
     let inputs: Vec<Named> = [
         some("--calib", &args.calib),
-        some("--static", &args.static_log),
-        some("--data", &args.data),
+        some("--static-log", &args.static_log),
+        some("--motion-log", &args.data),
     ]
     .into_iter()
     .flatten()

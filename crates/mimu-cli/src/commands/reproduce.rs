@@ -16,8 +16,13 @@ use crate::messages::message;
 /// Arguments of `mimu reproduce`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Output folder (created if missing).
-    #[arg(long, default_value = "mimu-reproduce")]
+    /// Output folder (created if missing; `--out` is its former name).
+    #[arg(
+        short = 'o',
+        long = "output",
+        visible_alias = "out",
+        default_value = "mimu-reproduce"
+    )]
     pub out: PathBuf,
     /// Seed of the simulation.
     #[arg(long, default_value_t = 1, value_parser = whole(0u64.., ""))]

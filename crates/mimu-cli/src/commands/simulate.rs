@@ -158,7 +158,7 @@ pub fn run(args: Args) -> anyhow::Result<ExitCode> {
         pb.finish_and_clear();
     }
     message!(
-        "wrote {} ({} frames x {} IMUs, {:.1} s at {rate_hz} Hz, gyro in deg/s) and truth {}",
+        "wrote {} ({} frames x {} IMUs, {:.3} s at {rate_hz} Hz, gyro in deg/s) and truth {}",
         output.display(),
         done.frames,
         done.imus,
