@@ -76,7 +76,10 @@ fn rate_is_spelled_the_same_everywhere_and_negative_values_parse() {
         let o = mimu(&[cmd, "--help"]);
         let help = String::from_utf8_lossy(&o.stdout).into_owned();
         assert!(help.contains("--rate "), "{cmd} has no --rate");
-        assert!(help.contains("[alias: --rate-hz]"), "{cmd}: no --rate-hz alias");
+        assert!(
+            help.contains("[alias: --rate-hz]"),
+            "{cmd}: no --rate-hz alias"
+        );
     }
     // one meaning per option name: a log given as `--static-log` / `--motion-log` (horizon),
     // section names as `--static-sections` (calibrate), an output folder as `-o/--output`
@@ -89,7 +92,10 @@ fn rate_is_spelled_the_same_everywhere_and_negative_values_parse() {
     ] {
         let o = mimu(&[cmd, "--help"]);
         let help = String::from_utf8_lossy(&o.stdout).into_owned();
-        assert!(help.contains(new) && help.contains(old), "{cmd}: {new} / {old}");
+        assert!(
+            help.contains(new) && help.contains(old),
+            "{cmd}: {new} / {old}"
+        );
     }
     // the old spelling still works
     let calib = dir.join("c.toml");
