@@ -10,77 +10,8 @@
 //!
 //! `cargo test -p mimu-cli --release --test fuse_horizon -- --nocapture` prints the figures.
 mod common;
-use common::{calibrate, fuse, imu_args, ok, robot_data, robot_imus, simulate_paper, stderr, tmp};
-
-use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-
-const RATE_HZ: f64 = 200.0;
-
-/// A 0.5 Hz, 45 deg/s sine of the paper's array (60 s, with its truth) and a calibration from
-/// 120 s at rest, both without the DLPF.
-fn sine_and_calibration(dir: &Path) -> (PathBuf, PathBuf, PathBuf) {
-    let common = ["--rate", "200", "--dlpf", "off"];
-    let rest = simulate_paper(
-        dir,
-        "rest.csv",
-        &[
-            &["--profile", "static", "--duration", "120", "--seed", "2"][..],
-            &common[..],
-        ]
-        .concat(),
-    );
-    let calib = dir.join("cal.toml");
-    ok(&calibrate(&rest, &calib, &[]));
-    let sine = simulate_paper(
-        dir,
-        "sine.csv",
-        &[
-            &[
-                "--profile",
-                "sine:0.5:45",
-                "--duration",
-                "60",
-                "--seed",
-                "1",
-            ][..],
-            &common[..],
-        ]
-        .concat(),
-    );
-    let truth = dir.join("sine.truth.csv");
-    assert!(truth.is_file());
-    (sine, calib, truth)
-}
-
-/// The rows `t,gx,gy,gz` of a CSV by sample index `round(t fs)`.
-fn rates(path: &Path) -> HashMap<i64, [f64; 3]> {
-    std::fs::read_to_string(path)
-        .unwrap()
-        .lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
-        .map(|l| {
-            let v: Vec<f64> = l.split(',').map(|c| c.parse().unwrap()).collect();
-            ((v[0] * RATE_HZ).round() as i64, [v[1], v[2], v[3]])
-        })
-        .collect()
-}
-
-/// The MSE of a fused output against the truth, summed over x/y/z \[(deg/s)^2\], away from the
-/// first and last second (start-up, the smoother's end).
-fn truth_mse(out: &Path, truth: &HashMap<i64, [f64; 3]>) -> f64 {
-    let last = *truth.keys().max().unwrap();
-    let (mut sum, mut count) = (0.0, 0usize);
-    for (k, r) in rates(out) {
-        if k < RATE_HZ as i64 || k > last - RATE_HZ as i64 {
-            continue;
-        }
-        let t = truth[&k];
-        sum += (0..3).map(|a| (r[a] - t[a]).powi(2)).sum::<f64>();
-        count += 1;
-    }
-    sum / count as f64
-}
+use common::sine::{by_sample, fused, sine_and_calibration, truth_mse};
+use common::{fuse, imu_args, ok, robot_data, robot_imus, stderr, tmp};
 
 /// The number after `key` in `text`, up to a space, `)` or `;`.
 fn after(text: &str, key: &str) -> f64 {
@@ -94,18 +25,11 @@ fn after(text: &str, key: &str) -> f64 {
         .unwrap_or_else(|_| panic!("`{key}`: {text}"))
 }
 
-/// `mimu fuse` of `log` with `args`, checked: its standard error.
-fn fused(log: &Path, calib: &Path, out: &Path, args: &[&str]) -> String {
-    let o = fuse(log, calib, &[args, &["-o", out.to_str().unwrap()]].concat());
-    ok(&o);
-    stderr(&o)
-}
-
 #[test]
 fn the_note_follows_the_shift_and_names_a_horizon_near_the_truths_best() {
     let dir = tmp("shift-note");
     let (sine, calib, truth_path) = sine_and_calibration(&dir);
-    let truth = rates(&truth_path);
+    let truth = by_sample(&truth_path);
     let out = dir.join("f.csv");
     let mut notes = Vec::new();
     // p, and the horizons to search the truth's best over (every N the filter accepts up to

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+pub mod sine;
 pub mod svg;
 
 /// Runs the `mimu` binary with `args` and collects its output.
