@@ -7,8 +7,8 @@
 //! `cargo test -p mimu-cli --release --test fuse_accel -- --nocapture` prints the figures.
 mod common;
 use common::{
-    calibrate, calibrate_robot, fuse, imu_args, mimu, ok, robot_data, robot_imus, simulate_paper,
-    stderr, tmp,
+    calibrate, calibrate_robot, fuse, fuse_imus, imu_args, mimu, ok, robot_data, robot_imus,
+    simulate_paper, stderr, tmp,
 };
 
 use std::path::Path;
@@ -36,19 +36,7 @@ fn run_imu_args(run: &str) -> Vec<String> {
 }
 
 fn run_fuse(run: &str, calib: &Path, out: &Path, extra: &[&str]) -> std::process::Output {
-    let mut a = vec!["fuse".to_string()];
-    a.extend(run_imu_args(run));
-    a.extend(
-        [
-            "--calib",
-            calib.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ]
-        .map(String::from),
-    );
-    a.extend(extra.iter().map(|s| s.to_string()));
-    mimu(&a.iter().map(String::as_str).collect::<Vec<_>>())
+    fuse_imus(&robot_imus(&robot_data(), run), calib, out, extra)
 }
 
 #[test]

@@ -12,7 +12,7 @@
 //! `cargo test -p mimu-cli --release --test fuse_fault_shift -- --nocapture` prints the figures.
 mod common;
 use common::sine::{RATE_HZ, by_sample, fused, rows, sine_and_calibration, stamp_ns, truth_mse};
-use common::{calibrate_robot, imu_args, mimu, ok, robot_data, robot_imus, tmp};
+use common::{calibrate_robot, fuse_imus, ok, robot_data, robot_imus, tmp};
 
 use std::path::Path;
 
@@ -153,19 +153,7 @@ fn fault_events_and_the_trace_keep_the_frame_s_own_time_whatever_the_shift() {
 
 /// `mimu fuse` of the five IMUs of robot run `run` with `args` into `out`, checked.
 fn fuse_robot(imus: &[String], calib: &Path, out: &Path, args: &[&str]) {
-    let mut a = vec!["fuse".to_string()];
-    a.extend(imu_args(imus));
-    a.extend(
-        [
-            "--calib",
-            calib.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ]
-        .map(String::from),
-    );
-    a.extend(args.iter().map(|s| s.to_string()));
-    ok(&mimu(&a.iter().map(String::as_str).collect::<Vec<_>>()));
+    ok(&fuse_imus(imus, calib, out, args));
 }
 
 /// The index of the frame whose stamp is within 1 us of `t_ns` (a shifted stamp is

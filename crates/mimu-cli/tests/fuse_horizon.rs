@@ -11,7 +11,7 @@
 //! `cargo test -p mimu-cli --release --test fuse_horizon -- --nocapture` prints the figures.
 mod common;
 use common::sine::{by_sample, fused, sine_and_calibration, truth_mse};
-use common::{fuse, imu_args, ok, robot_data, robot_imus, stderr, tmp};
+use common::{fuse, fuse_imus, ok, robot_data, robot_imus, stderr, tmp};
 
 /// The number after `key` in `text`, up to a space, `)` or `;`.
 fn after(text: &str, key: &str) -> f64 {
@@ -151,19 +151,10 @@ fn the_note_is_in_the_unit_of_a_rad_per_s_log() {
     let dir = tmp("rad-unit");
     let calib = dir.join("talbot.toml");
     ok(&common::calibrate_robot(&data, &calib));
-    let imus = imu_args(&robot_imus(&data, "talbot_ugv_run1"));
+    let imus = robot_imus(&data, "talbot_ugv_run1");
     let out = dir.join("f.csv");
     let run = |extra: &[&str]| {
-        let mut a: Vec<&str> = vec!["fuse"];
-        a.extend(imus.iter().map(String::as_str));
-        a.extend([
-            "--calib",
-            calib.to_str().unwrap(),
-            "-o",
-            out.to_str().unwrap(),
-        ]);
-        a.extend(extra);
-        let o = common::mimu(&a);
+        let o = fuse_imus(&imus, &calib, &out, extra);
         ok(&o);
         stderr(&o)
     };

@@ -132,6 +132,23 @@ pub fn imu_args(files: &[String]) -> Vec<String> {
         .collect()
 }
 
+/// Runs `mimu fuse --imu FILE.. --calib CALIB -o OUT EXTRA..` over the per-IMU files `imus`.
+pub fn fuse_imus(imus: &[String], calib: &Path, out: &Path, extra: &[&str]) -> Output {
+    let mut a = vec!["fuse".to_string()];
+    a.extend(imu_args(imus));
+    a.extend(
+        [
+            "--calib",
+            calib.to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ]
+        .map(String::from),
+    );
+    a.extend(extra.iter().map(|s| s.to_string()));
+    mimu(&a.iter().map(String::as_str).collect::<Vec<_>>())
+}
+
 /// [`calibrate_robot`] with `extra` arguments (e.g. `--kalibr-noise`).
 pub fn calibrate_robot_with(data: &Path, calib: &Path, extra: &[&str]) -> Output {
     calibrate_robot_imus(data, &robot_imus(data, "talbot_ugv_run1"), calib, extra)
