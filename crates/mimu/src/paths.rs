@@ -105,6 +105,22 @@ fn link_target(path: &Path) -> PathBuf {
     target
 }
 
+/// An error naming `path` when the folder a write to it would create its file in (beside
+/// `path`, or beside the end of its symlinks) does not exist.
+pub fn check_output_folder(path: &Path) -> Result<()> {
+    let dest = link_target(path);
+    if let Some(dir) = dest.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        fail!(
+            "{}: the folder {} does not exist",
+            path.display(),
+            dir.display()
+        );
+    }
+    Ok(())
+}
+
 /// Refuses a run whose outputs include one of its inputs, or the same file twice.
 ///
 /// Call it at the top of a command's `run`, before anything is opened or created. The error is
@@ -188,15 +204,7 @@ impl Staged {
         if dest.is_dir() {
             fail!("writing {}: a directory is in its place", path.display());
         }
-        if let Some(dir) = dest.parent().filter(|d| !d.as_os_str().is_empty())
-            && !dir.is_dir()
-        {
-            fail!(
-                "{}: the folder {} does not exist",
-                path.display(),
-                dir.display()
-            );
-        }
+        check_output_folder(path)?;
         let stem = dest
             .file_stem()
             .map_or("out".into(), |s| s.to_string_lossy().into_owned());

@@ -70,15 +70,7 @@ pub fn err<E: std::fmt::Debug>(e: E) -> Error {
 /// Renders `fig` to `path` at `size` pixels, SVG or PNG by extension.
 pub fn render(path: &Path, size: (u32, u32), fig: &impl Figure) -> Result<()> {
     register_fonts();
-    if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty())
-        && !dir.is_dir()
-    {
-        fail!(
-            "{}: the folder {} does not exist",
-            path.display(),
-            dir.display()
-        );
-    }
+    crate::paths::check_output_folder(path)?;
     match Format::of(path)? {
         Format::Svg => {
             let root = SVGBackend::new(path, size).into_drawing_area();
