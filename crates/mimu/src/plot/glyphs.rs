@@ -41,30 +41,38 @@ impl<B> Crisp<B> {
         }
     }
 
-    /// The glyphs of `text` at `size` px: each glyph's pixels `(x, y, coverage)` relative to the
-    /// text's top left, and the text's width and height \[px\].
-    fn layout(&self, text: &str, size: f64, style: FontStyle) -> (Vec<(i32, i32, f32)>, u32, u32) {
+    /// Lays out `text` at `size` px: its width and height \[px\], and, with `pixels`, each
+    /// glyph's pixels `(x, y, coverage)` relative to the text's top left pushed there (measuring
+    /// alone rasterises nothing).
+    fn layout(
+        &self,
+        text: &str,
+        size: f64,
+        style: FontStyle,
+        mut pixels: Option<&mut Vec<(i32, i32, f32)>>,
+    ) -> (u32, u32) {
         let font = self.font(style).as_scaled(PxScale::from(size as f32));
         let ascent = font.ascent();
         let (mut pen, mut prev) = (0.0f32, None);
-        let mut pixels = Vec::new();
         for c in text.chars() {
             let id = font.glyph_id(c);
             if let Some(p) = prev {
                 pen += font.kern(p, id);
             }
-            let glyph = id.with_scale_and_position(font.scale(), point(pen, ascent));
-            if let Some(outline) = font.outline_glyph(glyph) {
-                let b = outline.px_bounds();
-                outline.draw(|x, y, cov| {
-                    pixels.push((b.min.x as i32 + x as i32, b.min.y as i32 + y as i32, cov));
-                });
+            if let Some(out) = pixels.as_deref_mut() {
+                let glyph = id.with_scale_and_position(font.scale(), point(pen, ascent));
+                if let Some(outline) = font.outline_glyph(glyph) {
+                    let b = outline.px_bounds();
+                    outline.draw(|x, y, cov| {
+                        out.push((b.min.x as i32 + x as i32, b.min.y as i32 + y as i32, cov));
+                    });
+                }
             }
             pen += font.h_advance(id);
             prev = Some(id);
         }
         let height = (font.ascent() - font.descent()).ceil().max(0.0) as u32;
-        (pixels, pen.ceil().max(0.0) as u32, height)
+        (pen.ceil().max(0.0) as u32, height)
     }
 }
 
@@ -155,7 +163,8 @@ impl<B: DrawingBackend> DrawingBackend for Crisp<B> {
         if color.alpha == 0.0 {
             return Ok(());
         }
-        let (pixels, width, height) = self.layout(text, style.size(), style.style());
+        let mut pixels = Vec::new();
+        let (width, height) = self.layout(text, style.size(), style.style(), Some(&mut pixels));
         let (width, height) = (width as i32, height as i32);
         let dx = match style.anchor().h_pos {
             HPos::Left => 0,
@@ -188,8 +197,7 @@ impl<B: DrawingBackend> DrawingBackend for Crisp<B> {
         text: &str,
         style: &T,
     ) -> Result<(u32, u32), DrawingErrorKind<Self::ErrorType>> {
-        let (_, width, height) = self.layout(text, style.size(), style.style());
-        Ok((width, height))
+        Ok(self.layout(text, style.size(), style.style(), None))
     }
 }
 
