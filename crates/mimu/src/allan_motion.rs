@@ -161,15 +161,15 @@ pub fn check(channels: &[UnitChannel], data: DataKind) -> Vec<ImuMotion> {
         let Ok(found) = detect_static(&sensors, rate_hz, None, &options) else {
             continue;
         };
-        if found.windows == 0 {
+        if found.windows() == 0 {
             continue;
         }
         out.push(ImuMotion {
             imu: name,
             with_accel: accel.is_some(),
             window_s: found.window as f64 / rate_hz,
-            windows: found.windows,
-            static_windows: found.static_windows,
+            windows: found.windows(),
+            static_windows: found.static_windows(),
             at_rest_s: found
                 .segments
                 .iter()

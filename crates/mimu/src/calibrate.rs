@@ -68,7 +68,7 @@ use mimu_io::kalibr::KalibrChain;
 use mimu_io::kalibr_match::Matching;
 use mimu_io::{Calibration, Frame, FrameReader, GyroUnit, ImuCalibration};
 
-use crate::static_detect::{StaticOptions, describe_s, detect_static, measured_noise, moves};
+use crate::static_detect::{StaticOptions, describe_s, detect_pieces, moves};
 
 use crate::error::{Error, Result, fail};
 
@@ -258,24 +258,17 @@ fn keep_static(
     let (mut segments, mut start_s, mut used) = (Vec::new(), Vec::new(), Vec::new());
     let mut accel = Vec::new();
     let (mut windows, mut at_rest) = (0, 0);
-    let pieces: Vec<Vec<&[[f64; 3]]>> = s
-        .segments
-        .iter()
-        .zip(&s.accel)
-        .map(|(seg, acc)| seg.iter().chain(acc).map(Vec::as_slice).collect())
-        .filter(|p: &Vec<&[[f64; 3]]>| p.first().is_some_and(|x| !x.is_empty()))
-        .collect();
     // one noise floor for the whole log: a piece cut off by a gap is judged against the rest
     // found in the others
-    let noise = measured_noise(&pieces, rate_hz, options)?;
-    for (k, seg) in s.segments.iter().enumerate() {
-        let mut sensors: Vec<&[[f64; 3]]> = seg.iter().map(Vec::as_slice).collect();
-        sensors.extend(s.accel[k].iter().map(Vec::as_slice));
-        if sensors.first().is_none_or(|x| x.is_empty()) {
-            continue;
-        }
-        let d = detect_static(&sensors, rate_hz, Some(&noise), options)?;
-        (windows, at_rest) = (windows + d.windows, at_rest + d.static_windows);
+    let (index, pieces) = pieces_of(s);
+    let found = detect_pieces(&pieces, rate_hz, None, options)?;
+    let noise = found
+        .first()
+        .map(|d| d.noise_var.clone())
+        .unwrap_or_default();
+    for (&k, d) in index.iter().zip(&found) {
+        let seg = &s.segments[k];
+        (windows, at_rest) = (windows + d.windows(), at_rest + d.static_windows());
         for g in &d.segments {
             let t0 = s.start_s[k] + g.start as f64 / rate_hz;
             used.push((t0, s.start_s[k] + g.end as f64 / rate_hz));
@@ -326,6 +319,18 @@ fn keep_static(
 
 /// One stretch of the log: per sensor (gyroscopes, then accelerometers) its samples.
 type Piece<'a> = Vec<&'a [[f64; 3]]>;
+
+/// The collected segments of `s` that have samples, as pieces for [`detect_pieces`], with the
+/// index of each in `s.segments`.
+fn pieces_of(s: &Static) -> (Vec<usize>, Vec<Piece<'_>>) {
+    s.segments
+        .iter()
+        .zip(&s.accel)
+        .enumerate()
+        .filter(|(_, (seg, _))| seg.first().is_some_and(|x| !x.is_empty()))
+        .map(|(k, (seg, acc))| (k, seg.iter().chain(acc).map(Vec::as_slice).collect()))
+        .unzip()
+}
 
 /// Apart by more than this many white-noise standard deviations of one sample, two stretches
 /// at rest are not both at rest.
@@ -381,33 +386,20 @@ fn same_rate(
 /// moving-variance test of [`crate::static_detect`] against one noise floor over all of them.
 fn check_at_rest(s: &Static, rate_hz: f64, source: &str) -> Result<()> {
     let options = StaticOptions::default();
-    let (starts, pieces): (Vec<f64>, Vec<Piece>) = s
-        .segments
-        .iter()
-        .zip(&s.accel)
-        .zip(&s.start_s)
-        .map(|((seg, acc), t0)| (*t0, seg.iter().chain(acc).map(Vec::as_slice).collect()))
-        .filter(|(_, p): &(f64, Piece)| p.first().is_some_and(|x| x.len() >= 2))
-        .unzip();
+    let (index, pieces) = pieces_of(s);
     // too short for one window: nothing to test
-    let Ok(noise) = measured_noise(&pieces, rate_hz, &options) else {
+    let Ok(found) = detect_pieces(&pieces, rate_hz, None, &options) else {
         return Ok(());
     };
     let (mut windows, mut moving, mut first) = (0, 0, Vec::new());
-    for (piece, t0) in pieces.iter().zip(&starts) {
-        let d = detect_static(piece, rate_hz, Some(&noise), &options)?;
-
-        windows += d.windows;
+    for (&k, d) in index.iter().zip(&found) {
+        let t0 = s.start_s[k];
+        windows += d.windows();
         moving += d.moving_windows();
-        let at_rest = |w: usize| {
-            d.segments
-                .iter()
-                .any(|g| g.start <= w * d.window && (w + 1) * d.window <= g.end)
-        };
         first.extend(
-            (0..d.windows)
-                .filter(|w| !at_rest(*w))
-                .map(|w| t0 + (w * d.window) as f64 / rate_hz),
+            (d.at_rest.iter().enumerate())
+                .filter(|(_, rest)| !**rest)
+                .map(|(w, _)| t0 + (w * d.window) as f64 / rate_hz),
         );
     }
     if moves(moving, windows) {

@@ -118,27 +118,35 @@ pub struct StaticDetection {
     pub segments: Vec<StaticSegment>,
     /// Samples per window.
     pub window: usize,
-    /// Windows tested.
-    pub windows: usize,
-    /// Windows at rest.
-    pub static_windows: usize,
+    /// Whether each window tested (samples `[w W, (w + 1) W)`) is at rest.
+    pub at_rest: Vec<bool>,
     /// The expected white-noise variance `s_c^2` of each channel (sensor `i`, axis `a` at
     /// `3 i + a`), in the channel's unit squared.
     pub noise_var: Vec<f64>,
 }
 
 /// Whether a log whose `moving` of `windows` windows are not at rest counts as moving: at least
-/// 2 windows and more than 1 % of them. A single window over the threshold is as likely a
-/// window of a heavily filtered sensor's noise (about 3e-4 for a 5 Hz DLPF per channel) as a
+/// 2 windows and more than 1 % of them. A single window over the threshold is as likely the
+/// noise of a low-pass filtered sensor exceeding it (a few degrees of freedom in 1 s) as a
 /// bump, and moves the Allan deviation and the bias little.
 pub fn moves(moving: usize, windows: usize) -> bool {
     moving >= 2 && 100 * moving > windows
 }
 
 impl StaticDetection {
+    /// The windows tested.
+    pub fn windows(&self) -> usize {
+        self.at_rest.len()
+    }
+
+    /// The windows at rest.
+    pub fn static_windows(&self) -> usize {
+        self.at_rest.iter().filter(|r| **r).count()
+    }
+
     /// The windows not at rest.
     pub fn moving_windows(&self) -> usize {
-        self.windows - self.static_windows
+        self.windows() - self.static_windows()
     }
 
     /// The samples at rest.
@@ -274,29 +282,13 @@ fn floor_at(stats: &WindowStats, c: usize, k: usize) -> f64 {
     }
 }
 
-/// The measured white-noise variance of each channel (`3 i + a`): the noise floor over every
-/// window of every piece of one log (`pieces`, each a set of sensors of one length, all with
-/// the same sensors), as the module documentation describes. Pieces of one log cut apart by
-/// gaps share one floor: a piece that only drives is judged against the rest found in another.
-pub fn measured_noise(
-    pieces: &[Vec<&[[f64; 3]]>],
-    rate_hz: f64,
-    options: &StaticOptions,
-) -> Result<Vec<f64>> {
-    let (window, lags) = window_and_lags(rate_hz, options)?;
-    let channels = 3 * pieces.first().map_or(0, Vec::len);
-    let mut stats = Vec::new();
-    for piece in pieces {
-        if 3 * piece.len() != channels {
-            return Err(Error::invalid(
-                "static detection: the pieces have different sensors".to_string(),
-            ));
-        }
-        stats.extend(all_window_stats(piece, window, &lags)?);
-    }
-    Ok((0..channels)
+/// The measured white-noise variance of each of the `channels` channels (`3 i + a`) from the
+/// window statistics `stats` of every piece of one log (`pieces`): the noise floor, as the module documentation
+/// describes.
+fn measured_noise(stats: &WindowStats, pieces: &[Vec<&[[f64; 3]]>], channels: usize) -> Vec<f64> {
+    (0..channels)
         .map(|c| {
-            let floors: Vec<f64> = (0..LAGS_S.len()).map(|k| floor_at(&stats, c, k)).collect();
+            let floors: Vec<f64> = (0..LAGS_S.len()).map(|k| floor_at(stats, c, k)).collect();
             // the shortest lag from which the floor levels off; none: the shortest (motion
             // throughout makes every floor grow with the lag)
             let k = (0..LAGS_S.len() - 1)
@@ -314,23 +306,35 @@ pub fn measured_noise(
                 level
             }
         })
-        .collect())
+        .collect()
 }
 
-/// Finds the segments at rest of the sensors `sensors` (each a series of `[x, y, z]`, all of
-/// one length, at `rate_hz`); `expected_var` gives each channel's white-noise variance
-/// (`3 i + a`), else it is measured ([`measured_noise`] of this one piece). See the module
+/// Finds the segments at rest of every piece of one log (`pieces`, each a set of sensors, each
+/// sensor a series of `[x, y, z]`, all of one length within the piece, the same sensors in
+/// every piece, at `rate_hz`); `expected_var` gives each channel's white-noise variance
+/// (`3 i + a`), else it is measured, one noise floor over all the pieces: a piece cut off by a
+/// gap that only drives is judged against the rest found in another. See the module
 /// documentation.
-pub fn detect_static(
-    sensors: &[&[[f64; 3]]],
+pub fn detect_pieces(
+    pieces: &[Vec<&[[f64; 3]]>],
     rate_hz: f64,
     expected_var: Option<&[f64]>,
     options: &StaticOptions,
-) -> Result<StaticDetection> {
+) -> Result<Vec<StaticDetection>> {
     let (window, lags) = window_and_lags(rate_hz, options)?;
-    let stats = all_window_stats(sensors, window, &lags)?;
-    let n = sensors.first().map_or(0, |s| s.len());
-    let channels = 3 * sensors.len();
+    let channels = 3 * pieces.first().map_or(0, Vec::len);
+    // every piece's windows, one after the other, and where each piece's begin
+    let (mut stats, mut first) = (Vec::new(), Vec::with_capacity(pieces.len() + 1));
+    for piece in pieces {
+        if 3 * piece.len() != channels {
+            return Err(Error::invalid(
+                "static detection: the pieces have different sensors".to_string(),
+            ));
+        }
+        first.push(stats.len());
+        stats.extend(all_window_stats(piece, window, &lags)?);
+    }
+    first.push(stats.len());
     let noise_var = match expected_var {
         Some(e) if e.len() != channels => {
             return Err(Error::invalid(format!(
@@ -339,24 +343,41 @@ pub fn detect_static(
             )));
         }
         Some(e) => e.to_vec(),
-        None => measured_noise(&[sensors.to_vec()], rate_hz, options)?,
+        None => measured_noise(&stats, pieces, channels),
     };
-    let at_rest: Vec<bool> = stats
+    Ok(pieces
         .iter()
-        .map(|s| {
-            s.iter()
-                .zip(&noise_var)
-                .all(|((v, _), s2)| *v <= options.variance_ratio * s2)
+        .enumerate()
+        .map(|(k, piece)| {
+            let at_rest: Vec<bool> = stats[first[k]..first[k + 1]]
+                .iter()
+                .map(|s| {
+                    s.iter()
+                        .zip(&noise_var)
+                        .all(|((v, _), s2)| *v <= options.variance_ratio * s2)
+                })
+                .collect();
+            let n = piece.first().map_or(0, |s| s.len());
+            StaticDetection {
+                segments: segments_of(&at_rest, window, n, options.min_segment_s * rate_hz),
+                window,
+                at_rest,
+                noise_var: noise_var.clone(),
+            }
         })
-        .collect();
-    let segments = segments_of(&at_rest, window, n, options.min_segment_s * rate_hz);
-    Ok(StaticDetection {
-        segments,
-        window,
-        windows: stats.len(),
-        static_windows: at_rest.iter().filter(|r| **r).count(),
-        noise_var,
-    })
+        .collect())
+}
+
+/// Finds the segments at rest of the sensors `sensors` (each a series of `[x, y, z]`, all of
+/// one length, at `rate_hz`): [`detect_pieces`] of this one piece.
+pub fn detect_static(
+    sensors: &[&[[f64; 3]]],
+    rate_hz: f64,
+    expected_var: Option<&[f64]>,
+    options: &StaticOptions,
+) -> Result<StaticDetection> {
+    let mut found = detect_pieces(&[sensors.to_vec()], rate_hz, expected_var, options)?;
+    Ok(found.remove(0))
 }
 
 /// Runs of windows at rest as sample ranges: half a window off each end that borders motion,
@@ -418,8 +439,8 @@ mod tests {
     fn white_noise_is_at_rest_everywhere() {
         let g = noise(200 * 120, 0.2, 1);
         let d = detect_static(&[&g, &g], 200.0, None, &StaticOptions::default()).unwrap();
-        assert_eq!(d.windows, 120);
-        assert_eq!(d.static_windows, 120);
+        assert_eq!(d.windows(), 120);
+        assert_eq!(d.static_windows(), 120);
         assert_eq!(
             d.segments,
             vec![StaticSegment {
@@ -441,7 +462,7 @@ mod tests {
             r[2] += 45.0 * (std::f64::consts::PI * k as f64 / 200.0).sin();
         }
         let d = detect_static(&[&g], 200.0, None, &StaticOptions::default()).unwrap();
-        assert_eq!(d.static_windows, 0);
+        assert_eq!(d.static_windows(), 0);
         assert!(d.segments.is_empty());
     }
 
@@ -451,10 +472,10 @@ mod tests {
         // the expected noise is known
         let g = noise(200 * 30, 0.6, 3);
         let measured = detect_static(&[&g], 200.0, None, &StaticOptions::default()).unwrap();
-        assert_eq!(measured.static_windows, 30);
+        assert_eq!(measured.static_windows(), 30);
         let given = [0.04; 3];
         let d = detect_static(&[&g], 200.0, Some(&given), &StaticOptions::default()).unwrap();
-        assert_eq!(d.static_windows, 0);
+        assert_eq!(d.static_windows(), 0);
     }
 
     #[test]
