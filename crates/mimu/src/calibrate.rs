@@ -423,14 +423,29 @@ fn check_at_rest(s: &Static, rate_hz: f64, source: &str) -> Result<()> {
 /// An error if `selection`'s window starts or ends past the log's last frame (`last_s` after
 /// its first).
 fn check_window(selection: &Selection, last_s: f64, rate_hz: f64, source: &str) -> Result<()> {
-    if let Selection::Window { from_s, to_s } = selection {
-        let end_s = last_s + 1.0 / rate_hz;
-        for (name, v) in [("--from-s", from_s), ("--to-s", to_s)] {
-            if let Some(v) = v
-                && *v > end_s
-            {
-                fail!("{source}: {name} {v} s is past the end of the log ({end_s:.3} s long)");
-            }
+    match selection {
+        Selection::Window { from_s, to_s } => {
+            window_in_log(*from_s, *to_s, last_s, rate_hz).map_err(|e| e.context(source))
+        }
+        _ => Ok(()),
+    }
+}
+
+/// An error if the window `[from_s, to_s)` (`--from-s`, `--to-s`, s after the first frame)
+/// starts or ends past the end of a log whose last frame is `last_s` after its first: the log
+/// lasts one sample period longer, `last_s + 1 / rate_hz`.
+pub fn window_in_log(
+    from_s: Option<f64>,
+    to_s: Option<f64>,
+    last_s: f64,
+    rate_hz: f64,
+) -> Result<()> {
+    let end_s = last_s + 1.0 / rate_hz;
+    for (name, v) in [("--from-s", from_s), ("--to-s", to_s)] {
+        if let Some(v) = v
+            && v > end_s
+        {
+            fail!("{name} {v} s is past the end of the log ({end_s:.3} s long)");
         }
     }
     Ok(())

@@ -142,13 +142,7 @@ fn at_rest(
     let span_s = log.t_s[log.t_s.len() - 1] - t0;
     if from_s.is_some() || to_s.is_some() {
         check_window(from_s, to_s)?;
-        for (name, v) in [("--from-s", from_s), ("--to-s", to_s)] {
-            if let Some(v) = v
-                && v > span_s + 1.0 / log.rate_hz()
-            {
-                bail!("{name} {v} s is past the end of the log ({span_s:.3} s long)");
-            }
-        }
+        mimu::calibrate::window_in_log(from_s, to_s, span_s, log.rate_hz())?;
         // the first frame at or after a time (the stamps increase)
         let first_from = |s: f64| log.t_s.partition_point(|t| t - t0 < s);
         let frames = from_s.map_or(0, first_from)..to_s.map_or(log.t_s.len(), first_from);
